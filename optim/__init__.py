@@ -1,0 +1,1 @@
+"""optim stage of tunnelvib (see DESIGN.md §1)."""

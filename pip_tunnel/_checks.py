@@ -1,0 +1,93 @@
+"""Input validation shared by every parameter class and public function.
+
+Each check raises ``ValueError`` naming the field, the value received and the allowed range, so that a
+bad case file or a typo in a batch grid is caught at the boundary instead of turning into NaN deep inside
+a kernel.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+
+def _fmt(value: Any) -> str:
+    return repr(value) if not isinstance(value, float) else f"{value!r}"
+
+
+def finite(name: str, value: Any) -> float:
+    """Return ``value`` as a float, or raise if it is not a finite real number."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite real number, got {_fmt(value)}") from None
+    if isinstance(value, complex) or not math.isfinite(v):
+        raise ValueError(f"{name} must be a finite real number, got {_fmt(value)}")
+    return v
+
+
+def positive(name: str, value: Any, unit: str = "") -> float:
+    """Finite and > 0."""
+    v = finite(name, value)
+    if not v > 0.0:
+        raise ValueError(f"{name} must be > 0{(' ' + unit) if unit else ''}, got {_fmt(value)}")
+    return v
+
+
+def nonnegative(name: str, value: Any, unit: str = "") -> float:
+    """Finite and >= 0."""
+    v = finite(name, value)
+    if not v >= 0.0:
+        raise ValueError(f"{name} must be >= 0{(' ' + unit) if unit else ''}, got {_fmt(value)}")
+    return v
+
+
+def in_range(
+    name: str,
+    value: Any,
+    lo: float,
+    hi: float,
+    *,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    unit: str = "",
+) -> float:
+    """Finite and inside [lo, hi] (either end may be open)."""
+    v = finite(name, value)
+    ok_lo = v > lo if lo_open else v >= lo
+    ok_hi = v < hi if hi_open else v <= hi
+    if not (ok_lo and ok_hi):
+        lb = "(" if lo_open else "["
+        rb = ")" if hi_open else "]"
+        u = f" {unit}" if unit else ""
+        raise ValueError(f"{name} must be in {lb}{lo}, {hi}{rb}{u}, got {_fmt(value)}")
+    return v
+
+
+def integer(name: str, value: Any, lo: int | None = None, hi: int | None = None) -> int:
+    """An integer (bool rejected) inside [lo, hi]."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an integer, got {_fmt(value)}")
+    v = int(value)
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {v}")
+    return v
+
+
+def finite_array(name: str, value: Any, *, dtype=float) -> np.ndarray:
+    """Convert to an ndarray and reject NaN or infinite entries."""
+    try:
+        a = np.asarray(value, dtype=dtype)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of {np.dtype(dtype).name}, got {type(value).__name__}") from None
+    if not np.all(np.isfinite(a)):
+        bad = np.flatnonzero(~np.isfinite(a.ravel()))
+        raise ValueError(f"{name} must be finite; {bad.size} entries are not (first at flat index {bad[0]})")
+    return a
+
+
+def one_of(name: str, value: Any, allowed: tuple) -> Any:
+    if value not in allowed:
+        raise ValueError(f"{name} must be one of {allowed}, got {_fmt(value)}")
+    return value

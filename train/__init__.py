@@ -1,0 +1,1 @@
+"""train stage of tunnelvib (see DESIGN.md §1)."""
