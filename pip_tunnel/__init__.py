@@ -4,5 +4,6 @@ Conventions (DESIGN.md §2): fields vary as exp(i(ωt − kx)); hysteretic dampi
 wavenumbers with Re ≥ 0; cylindrical components ordered (r, θ, x); soil tractions t = σ·e_r.
 """
 from .materials import Soil, Tunnel
+from .track import Fastener, Rail, Track
 
-__all__ = ["Soil", "Tunnel"]
+__all__ = ["Soil", "Tunnel", "Rail", "Fastener", "Track"]

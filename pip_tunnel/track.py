@@ -1,0 +1,124 @@
+"""Rails on continuous fasteners: parameters (seed 003 Tables 4-5, PHYSICS.md §3.1-3.2)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from . import _checks as chk
+
+
+@dataclass(frozen=True)
+class Rail:
+    """Euler-Bernoulli rail.
+
+    Parameters
+    ----------
+    young : float
+        Young's modulus E [Pa], > 0.
+    density : float
+        Mass density ρ [kg/m³], > 0.
+    area : float
+        Cross-section area A [m²], > 0.
+    inertia : float
+        Second moment of area I about the horizontal axis [m⁴], > 0.
+
+    References
+    ----------
+    Seed 003, Table 4 (E = 207 GPa, ρ = 7850, A = 6.93e-3 m², I = 23.5e-6 m⁴).
+    """
+
+    young: float
+    density: float
+    area: float
+    inertia: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "young", chk.positive("Rail.young", self.young, "Pa"))
+        object.__setattr__(self, "density", chk.positive("Rail.density", self.density, "kg/m^3"))
+        object.__setattr__(self, "area", chk.positive("Rail.area", self.area, "m^2"))
+        object.__setattr__(self, "inertia", chk.positive("Rail.inertia", self.inertia, "m^4"))
+
+    @property
+    def bending_stiffness(self) -> float:
+        """EI [N m²]."""
+        return self.young * self.inertia
+
+    @property
+    def mass_per_length(self) -> float:
+        """m = ρA [kg/m]."""
+        return self.density * self.area
+
+
+@dataclass(frozen=True)
+class Fastener:
+    """Continuous massless spring-dashpot layer under one rail, per unit length.
+
+    Parameters
+    ----------
+    stiffness : float
+        k_f [N/m²], > 0.
+    damping : float
+        c_f [N s/m²], ≥ 0.
+
+    References
+    ----------
+    Seed 003, Table 5 (k_f = 20e6 N/m², c_f = 10e3 N s/m²).
+    """
+
+    stiffness: float
+    damping: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "stiffness", chk.positive("Fastener.stiffness", self.stiffness, "N/m^2"))
+        object.__setattr__(self, "damping", chk.nonnegative("Fastener.damping", self.damping, "N s/m^2"))
+
+    def dynamic_stiffness(self, omega):
+        """k_f + iωc_f [N/m²] (viscous: odd in ω, so H(−k,−ω) = conj H(k,ω) holds)."""
+        return self.stiffness + 1j * omega * self.damping
+
+
+@dataclass(frozen=True)
+class Track:
+    """Two identical rails on fasteners, placed symmetrically about ``centre`` on the floor.
+
+    Parameters
+    ----------
+    rail : Rail
+    fastener : Fastener
+    gauge : float
+        Distance between the two rails [m], > 0 (seed: 1.5 m).
+    centre : float
+        Floor abscissa y of the track centre line [m] (0 = floor centre).
+
+    Notes
+    -----
+    Rail 1 is at y = centre − gauge/2, rail 2 at y = centre + gauge/2. Whether the track fits on the floor is
+    checked where both are known (the assembled model).
+    """
+
+    rail: Rail
+    fastener: Fastener
+    gauge: float = 1.5
+    centre: float = 0.0
+
+    def __post_init__(self):
+        if not isinstance(self.rail, Rail):
+            raise ValueError(f"Track.rail must be a Rail, got {type(self.rail).__name__}")
+        if not isinstance(self.fastener, Fastener):
+            raise ValueError(f"Track.fastener must be a Fastener, got {type(self.fastener).__name__}")
+        object.__setattr__(self, "gauge", chk.positive("Track.gauge", self.gauge, "m"))
+        object.__setattr__(self, "centre", chk.finite("Track.centre", self.centre))
+
+    @property
+    def rail_positions(self) -> tuple[float, float]:
+        """(y_1, y_2) floor abscissae of rail 1 and rail 2 [m]."""
+        return (self.centre - 0.5 * self.gauge, self.centre + 0.5 * self.gauge)
+
+    @property
+    def critical_speed(self) -> float:
+        """Undamped critical speed of the rail on a rigid-based fastener layer, (4 k_f EI / m²)^{1/4} [m/s].
+
+        PHYSICS.md §4.3 (602.2 m/s for the seed rail).
+        """
+        m = self.rail.mass_per_length
+        return (4.0 * self.fastener.stiffness * self.rail.bending_stiffness / m**2) ** 0.25
