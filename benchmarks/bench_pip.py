@@ -1,0 +1,60 @@
+"""Time per (k, ω, n) of the coupled cavity + shell ring-mode solve (both families): numba vs numpy twin.
+
+Batch: 200 × 200 (k, ω) points (k in [−2, 2] rad/m, f in 1-100 Hz, seed tunnel in hard soil), modes
+n = 0..40. The numba time includes the soil wavenumbers and the Bessel ratio recurrences (K_{n+1}/K_n for
+all orders on whole arrays, amortised over the modes) and the allocation of the output: it is the whole of
+``PipTunnel.mode_receptance``. The numpy twin (tests/naive_pip.py: scipy kvp, np.linalg.inv, family A built
+separately) runs on a 50 × 50 sub-batch and is reported per (k, ω, n) as well. Single-threaded kernel; the
+machine is shared, so take the best of three repeats.
+
+Run: ``python benchmarks/bench_pip.py``
+"""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from pip_tunnel.pip import PipTunnel  # noqa: E402
+from pip_tunnel.presets import HARD_SOIL, SEED_TUNNEL  # noqa: E402
+from tests.naive_pip import naive_mode_receptance  # noqa: E402
+
+N_MAX = 40
+
+
+def best_of(f, repeats=3):
+    t = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        f()
+        t.append(time.perf_counter() - t0)
+    return min(t)
+
+
+def main():
+    pt = PipTunnel(HARD_SOIL, SEED_TUNNEL, n_modes=N_MAX)
+    k = np.linspace(-2.0, 2.0, 200)[:, None]
+    w = 2 * np.pi * np.linspace(1.0, 100.0, 200)[None, :]
+    pt.mode_receptance(k[:2], w[:, :2])  # compile / load cache
+    t_nb = best_of(lambda: pt.mode_receptance(k, w))
+    n_nb = k.size * w.size * (N_MAX + 1)
+    ks, ws = k[::4], w[:, ::4]
+    t_np = best_of(lambda: naive_mode_receptance(HARD_SOIL, SEED_TUNNEL, N_MAX, ks, ws), repeats=1)
+    n_np = ks.size * ws.size * (N_MAX + 1)
+    a = pt.mode_receptance(ks, ws)
+    b = naive_mode_receptance(HARD_SOIL, SEED_TUNNEL, N_MAX, ks, ws)
+    err = np.max(np.abs(a - b) / np.abs(b).max(axis=(-2, -1), keepdims=True))
+    us_nb, us_np = 1e6 * t_nb / n_nb, 1e6 * t_np / n_np
+    print(f"numba : {n_nb} (k, w, n) solves, both families, in {t_nb:.3f} s -> {us_nb:.3f} us each")
+    print(f"numpy : {n_np} (k, w, n) solves in {t_np:.3f} s -> {us_np:.3f} us each")
+    print(f"ratio numpy/numba = {us_np / us_nb:.1f}x; max rel. difference {err:.2e}")
+    print(f"targets: <= 0.5 us per (k, w, n) per core [{'met' if us_nb <= 0.5 else 'NOT met'}], "
+          f">= 20x the twin [{'met' if us_np / us_nb >= 20 else 'NOT met'}]")
+
+
+if __name__ == "__main__":
+    main()
