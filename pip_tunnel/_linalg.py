@@ -5,7 +5,6 @@ from inside a loop by an order of magnitude.
 """
 from __future__ import annotations
 
-import numpy as np
 
 from .config import njit
 

@@ -36,10 +36,11 @@ from .track import Track
 
 #: flat (k, ω) points solved at once (bounds the ring-mode intermediates to ~50 MB)
 CHUNK = 512
-#: junction ring-mode count: N = JUNCTION_MODES_MIN + ⌈JUNCTION_MODES_PER_KA · |k| a⌉ (tail-corrected to ~1e-4,
-#: tests/test_double_deck.py::test_junction_series_convergence)
-JUNCTION_MODES_MIN = 80
-JUNCTION_MODES_PER_KA = 1.5
+#: junction ring-mode count: N = JUNCTION_MODES_MIN + ⌈JUNCTION_MODES_PER_KA · |k| a⌉, capped at N_MODES_MAX. With the
+#: Kummer tail the Green's functions then agree with N = 400 to ~1e-4 relative for 0 ≤ k ≤ 15 rad/m
+#: (tests/test_double_deck.py::test_ring_mode_rule); the terms reach their 1/n² asymptote only for n ≫ |k| a.
+JUNCTION_MODES_MIN = 100
+JUNCTION_MODES_PER_KA = 2.0
 #: relative size of the ω used in place of ω = 0 (see module docstring)
 STATIC_OMEGA = 1e-4
 
@@ -77,7 +78,7 @@ class DoubleDeckTunnel:
     track : Track
         Two rails on fasteners; both rails must lie on the floor.
     n_modes : int or None
-        Ring modes of the junction series (None: the rule ``JUNCTION_MODES_MIN + 1.5 |k| a``). Soil receivers
+        Ring modes of the junction series (None: the rule ``JUNCTION_MODES_MIN + 2 |k| a``). Soil receivers
         use at least the count of :meth:`PipTunnel.modes_needed`.
     ring_tol : float
         Tolerance of the soil-receiver ring-mode rule [-] (PipTunnel).

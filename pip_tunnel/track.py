@@ -1,8 +1,7 @@
 """Rails on continuous fasteners: parameters (seed 003 Tables 4-5, PHYSICS.md §3.1-3.2)."""
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from . import _checks as chk
 

@@ -1,0 +1,384 @@
+"""Train pass-by at fixed receivers x = 0: time histories and spectra (seed 003 Eqs. 8-9, §5.2).
+
+u(x = 0, t) = Σ_i (1/4π²) ∫∫ H̃_{l r_i}(k, ω̃) G_i(k, ω̃) e^{i(ω̃ + kv)t} dk dω̃,
+G_i(k, ω̃) = Σ_n F_{r_i,n}(ω̃) e^{+ik x̃_n}
+
+(Eq. 8 with x̃ = −vt at x = 0; the velocity, Eq. 9, multiplies the integrand by i(ω̃ + kv)). Two equivalent
+discretisations on a :class:`~train.moving_load.MovingFrameGrid` are implemented:
+
+* ``"ifft2"``: the seed's recipe, a 2D inverse FFT whose diagonal is the history at x = 0, with the wavenumber
+  sign k_p = +Δk j_p that PHYSICS.md §4.2 verified (seed Eq. 35 taken literally is wrong);
+* ``"antidiagonal"``: since ω̃_q + k_p v = Δω̃ (j_p + j_q), the fixed-frame spectrum at x = 0 is the sum of the
+  integrand along anti-diagonals, U(ω_m) = (Δk/2π) Σ_{p+q=m} H̃ G, followed by one 1D inverse FFT: O(N²)
+  instead of O(N² log N), it works on a truncated k window and skips the ω̃ columns where the forces vanish.
+  Default: 3.6× faster than ``"ifft2"`` per receiver on the seed grid (``benchmarks/bench_passby.py``).
+
+Both fold the fixed-frame frequencies ω̃ + kv, which reach ±2π/Δt, onto the grid's band [−π/Δt, π/Δt): the
+folded spectrum is the exact DFT of the sampled history. The energy that folding moves is reported
+(``PassbyResult.aliased_fraction``) and warned about.
+
+A response here is whatever the Green's functions give: displacement Green's functions [m²/N] give
+displacements [m], traction ones [Pa·m/N] give tractions [Pa] (seed: "replacing the displacement Green's functions with those for
+the tractions in Eq. (8)").
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Iterable
+
+import numpy as np
+
+from pip_tunnel import _checks as chk
+
+from ._passby_kernels import _antidiagonal_kernel
+from .moving_load import MovingFrameGrid
+
+#: warn when more than this fraction of the spectral energy lies beyond the grid's Nyquist frequency π/Δt
+ALIAS_TOL = 1e-3
+#: warn when max|Im u| / max|Re u| of a raw history exceeds this: the unpaired Nyquist row k = −π/Δx̃ or
+#: column ω̃ = −π/Δt carries energy (band edge not resolved), or the inputs are not conjugate-symmetric
+IMAG_TOL = 1e-4
+METHODS = ("auto", "antidiagonal", "ifft2")
+
+
+@dataclass(frozen=True)
+class PassbyResult:
+    """Pass-by response at fixed receivers, x = 0.
+
+    Attributes
+    ----------
+    t : ndarray(float), shape (N,)
+        Time [s] (t = 0 when the axle at x̃ = 0 passes x = 0).
+    omega : ndarray(float), shape (N,)
+        Fixed-frame angular frequency of the spectra [rad/s] (= ``grid.omega``).
+    response : ndarray(float), shape (n_receivers, N)
+        Response history [m for displacement Green's functions, Pa for traction ones].
+    velocity : ndarray(float), shape (n_receivers, N)
+        Its time derivative [m/s or Pa/s] (seed Eq. 9: factor i(ω̃ + kv) before the sum).
+    response_spectrum, velocity_spectrum : ndarray(complex), shape (n_receivers, N)
+        Fixed-frame spectra at x = 0 [m s, m] (continuous FT): ``MovingFrameGrid.spectrum`` of the real
+        histories, i.e. the Hermitian part of the folded anti-diagonal sums.
+    aliased_fraction : ndarray(float), shape (n_receivers,)
+        Fraction of Σ|U|² of the response spectrum that lay beyond |ω| ≥ π/Δt and was folded back.
+    imaginary_residual : ndarray(float), shape (n_receivers,)
+        max|Im u| / max|Re u| of the raw complex histories before the real part was taken (the share of
+        the unpaired Nyquist row/column, or of any asymmetry of the inputs).
+    method : str
+        ``"antidiagonal"`` or ``"ifft2"``.
+    """
+
+    t: np.ndarray
+    omega: np.ndarray
+    response: np.ndarray
+    velocity: np.ndarray
+    response_spectrum: np.ndarray
+    velocity_spectrum: np.ndarray
+    aliased_fraction: np.ndarray
+    imaginary_residual: np.ndarray
+    method: str
+
+    @property
+    def frequency(self) -> np.ndarray:
+        """ω/2π [Hz], shape (N,)."""
+        return self.omega / (2.0 * math.pi)
+
+    @property
+    def n_receivers(self) -> int:
+        return self.response.shape[0]
+
+
+def force_wavenumber_spectrum(forces, axle_positions, grid: MovingFrameGrid) -> np.ndarray:
+    """G_i(k_p, ω̃_q) = Σ_n F_{r_i,n}(ω̃_q) e^{+ik_p x̃_n}, the axle forces as one moving line load.
+
+    Parameters
+    ----------
+    forces : ndarray(complex), shape (n_rails, n_axles, N)
+        F [N s] on ``grid.omega`` (:func:`train.forces.wheel_rail_forces`).
+    axle_positions : ndarray(float), shape (n_axles,)
+        x̃_n [m].
+    grid : MovingFrameGrid
+
+    Returns
+    -------
+    ndarray(complex), shape (n_rails, N, N)
+        G [N s] indexed (rail, k_p, ω̃_q).
+
+    References
+    ----------
+    Seed 003 Eq. 8 (δ(x̃ − x̃_n) → e^{+ikx̃_n}, PHYSICS.md §0.1).
+    """
+    f, x = _check_forces(forces, axle_positions, grid)
+    phase = np.exp(1j * np.outer(grid.k, x))  # (N_k, n_axles)
+    return np.stack([phase @ f[i] for i in range(f.shape[0])])
+
+
+def _check_forces(forces, axle_positions, grid):
+    if not isinstance(grid, MovingFrameGrid):
+        raise ValueError(f"grid must be a MovingFrameGrid, got {type(grid).__name__}")
+    x = chk.finite_array("axle_positions", axle_positions)
+    if x.ndim != 1 or x.size == 0:
+        raise ValueError(f"axle_positions must be a non-empty 1-D array [m], got shape {x.shape}")
+    f = chk.finite_array("forces", forces, dtype=np.complex128)
+    if f.ndim != 3 or f.shape[1:] != (x.size, grid.n):
+        raise ValueError(f"forces must have shape (n_rails, {x.size}, {grid.n}), got {f.shape}")
+    return f, x
+
+
+def _blocks(h_tilde, n_rails: int, n: int) -> Iterable[tuple[np.ndarray, int]]:
+    """Yield (H̃ block (n_rails, n_k, N), k_start) per receiver from an array or an iterable."""
+    if isinstance(h_tilde, np.ndarray):
+        if h_tilde.ndim != 4:
+            raise ValueError(f"h_tilde must have shape (n_receivers, n_rails, n_k, N), got {h_tilde.shape}")
+        items: Iterable = iter(h_tilde)
+    else:
+        items = h_tilde
+    for i, item in enumerate(items):
+        block, k_start = item if isinstance(item, tuple) else (item, 0)
+        block = np.asarray(block)
+        k_start = chk.integer(f"k_start of receiver {i}", k_start, lo=0, hi=n - 1)
+        if block.ndim != 3 or block.shape[0] != n_rails or block.shape[2] != n:
+            raise ValueError(
+                f"h_tilde block of receiver {i} must have shape ({n_rails}, n_k, {n}), got {block.shape}"
+            )
+        if k_start + block.shape[1] > n:
+            raise ValueError(
+                f"h_tilde block of receiver {i} covers k rows {k_start}..{k_start + block.shape[1] - 1}, "
+                f"beyond the grid's {n}"
+            )
+        # finiteness is checked on each receiver's result (cheaper than scanning every block)
+        yield np.ascontiguousarray(block, dtype=np.complex128), k_start
+
+
+def _fold(u_unfolded: np.ndarray, n: int) -> np.ndarray:
+    """Fold a spectrum on j = −N … N − 2 onto j = −N/2 … N/2 − 1 (periodicity of the sampled history)."""
+    out = np.zeros(n, dtype=np.complex128)
+    np.add.at(out, (np.arange(2 * n - 1) - n // 2) % n, u_unfolded)
+    return out
+
+
+def _antidiagonal(block, k_start, g, grid, q_range):
+    n = grid.n
+    acc = np.zeros(2 * n - 1, dtype=np.complex128)
+    _antidiagonal_kernel(block, g, k_start, q_range[0], q_range[1], acc)
+    acc *= grid.dk / (2.0 * math.pi)
+    w_unf = grid.domega * (np.arange(2 * n - 1) - n)
+    return _fold(acc, n), _fold(1j * w_unf * acc, n), _alias_fraction(acc, n)
+
+
+def _alias_fraction(acc: np.ndarray, n: int) -> float:
+    """Share of Σ|U|² of an unfolded spectrum (j = −N … N − 2) outside the band j = −N/2 … N/2 − 1."""
+    m = np.arange(2 * n - 1)
+    outside = (m < n // 2) | (m >= n + n // 2)
+    total = float(np.sum(np.abs(acc) ** 2))
+    return float(np.sum(np.abs(acc[outside]) ** 2)) / total if total > 0.0 else 0.0
+
+
+def _ifft2(block, k_start, g, grid, q_range):
+    n = grid.n
+    a = np.zeros((n, n), dtype=np.complex128)
+    rows = slice(k_start, k_start + block.shape[1])
+    a[rows] = np.einsum("rpq,rpq->pq", block, g[:, rows])
+    scale = n * n * grid.dk * grid.domega / (4.0 * math.pi**2)
+
+    def diag(x):
+        return np.diagonal(np.fft.fftshift(np.fft.ifft2(np.fft.ifftshift(x)))) * scale
+
+    u = diag(a)
+    v = diag(1j * grid.fixed_frequency() * a)
+    # the aliasing measure of the anti-diagonal method, from anti-diagonal sums of the same integrand
+    m = (np.arange(n)[:, None] + np.arange(n)[None, :]).ravel()
+    acc = np.bincount(m, a.real.ravel(), 2 * n - 1) + 1j * np.bincount(m, a.imag.ravel(), 2 * n - 1)
+    alias = _alias_fraction(acc, n)
+    return grid.spectrum(u), grid.spectrum(v), alias
+
+
+def passby(h_tilde, forces, axle_positions, grid: MovingFrameGrid, *, method: str = "auto") -> PassbyResult:
+    """Pass-by response at x = 0 of every receiver, seed Eqs. 8-9.
+
+    Parameters
+    ----------
+    h_tilde : ndarray(complex), shape (n_receivers, n_rails, n_k, N), or iterable of blocks
+        Moving-frame Green's functions H̃_{l r_i}(k_p, ω̃_q) [m²/N or Pa·m/N] of each receiver l for a unit
+        load on rail i (``grid.evaluate``). An iterable yields one (n_rails, n_k, N) block per receiver, or a
+        tuple (block, k_start) when the block holds only the grid rows k_start … k_start + n_k − 1 (a
+        truncated wavenumber window: H̃ outside it is taken as zero). Memory then stays at one block.
+    forces : ndarray(complex), shape (n_rails, n_axles, N)
+        Wheel/rail forces [N s] on ``grid.omega`` (:func:`train.forces.wheel_rail_forces`).
+    axle_positions : ndarray(float), shape (n_axles,)
+        x̃_n [m].
+    grid : MovingFrameGrid
+    method : {"auto", "antidiagonal", "ifft2"}
+        "auto" = "antidiagonal" (faster, see ``benchmarks/bench_passby.py``).
+
+    Returns
+    -------
+    PassbyResult
+
+    Warns
+    -----
+    UserWarning
+        If the spectral energy folded from beyond π/Δt exceeds ``ALIAS_TOL`` or the histories have an
+        imaginary part above ``IMAG_TOL`` (refine Δt, or the Green's functions are not conjugate-symmetric).
+
+    References
+    ----------
+    Seed 003 Eqs. 8-9, 33-36; PHYSICS.md §4.2 (sign of k), §0.3.
+    """
+    chk.one_of("method", method, METHODS)
+    method = "antidiagonal" if method == "auto" else method
+    f, x = _check_forces(forces, axle_positions, grid)
+    g = force_wavenumber_spectrum(f, x, grid)
+    step = _antidiagonal if method == "antidiagonal" else _ifft2
+    live = np.flatnonzero(np.any(f != 0.0, axis=(0, 1)))
+    q_range = (int(live[0]), int(live[-1]) + 1) if live.size else (0, 0)
+    us, vs, alias = [], [], []
+    for i, (block, k_start) in enumerate(_blocks(h_tilde, f.shape[0], grid.n)):
+        u, v, a = step(block, k_start, g, grid, q_range)
+        if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
+            raise ValueError(f"h_tilde[{i}] must be finite; the pass-by spectrum of receiver {i} is not")
+        us.append(u)
+        vs.append(v)
+        alias.append(a)
+    if not us:
+        raise ValueError("h_tilde holds no receivers")
+    u_c, v_c = grid.history(np.array(us)), grid.history(np.array(vs))
+    # the returned spectra are those of the returned real histories (the Hermitian part of the raw sums),
+    # so that Parseval holds between them exactly
+    u_spec, v_spec = grid.spectrum(u_c.real), grid.spectrum(v_c.real)
+    re_max = np.maximum(np.max(np.abs(u_c.real), axis=1), np.finfo(float).tiny)
+    imag = np.max(np.abs(u_c.imag), axis=1) / re_max
+    alias = np.array(alias)
+    if np.any(alias > ALIAS_TOL):
+        warnings.warn(
+            f"up to {alias.max():.2e} of the spectral energy lies beyond the Nyquist frequency "
+            f"pi/dt = {math.pi / grid.dt:.4g} rad/s and was folded back (tolerance {ALIAS_TOL:g}); reduce "
+            "MovingFrameGrid.dt",
+            stacklevel=2,
+        )
+    if np.any(imag > IMAG_TOL):
+        warnings.warn(
+            f"pass-by histories have an imaginary part up to {imag.max():.2e} of their real part (tolerance "
+            f"{IMAG_TOL:g}): the unpaired Nyquist row k = -pi/dx or column w = -pi/dt carries energy (refine "
+            "dt, or widen a truncated k window symmetrically), or the inputs are not conjugate-symmetric, "
+            "H(-k,-w) = conj H(k,w)",
+            stacklevel=2,
+        )
+    return PassbyResult(
+        t=grid.t, omega=grid.omega, response=u_c.real, velocity=v_c.real, response_spectrum=u_spec,
+        velocity_spectrum=v_spec, aliased_fraction=alias, imaginary_residual=imag, method=method,
+    )
+
+
+# ---- one-third-octave levels and plots ------------------------------------------------------------
+def third_octave_velocity_levels(result: PassbyResult, fmin: float = 1.0, fmax: float = 80.0,
+                                 duration: float | None = None):
+    """One-third-octave velocity levels L_v = 10 log10(v²_band / v_0²) [dB re 1e-8 m/s] (seed Fig. 17).
+
+    v²_band = (1/T) ∫_band 2|V(f)|² df: the band share of the time-averaged mean square over the record
+    (Parseval, PHYSICS.md §7.2: ∫ v² dt = ∫_0^∞ 2|V|² df), T = ``duration`` (default the grid's NΔt, the seed's
+    "normalised by the 8.54 s signal length").
+
+    Parameters
+    ----------
+    result : PassbyResult
+    fmin, fmax : float
+        Band range [Hz] (``train.bands.third_octave_bands``).
+    duration : float, optional
+        Averaging time T [s], > 0.
+
+    Returns
+    -------
+    bands : train.bands.Bands
+    levels : ndarray(float), shape (n_receivers, n_bands)
+        [dB re 1e-8 m/s]; NaN for bands not covered by the grid (above π/Δt), with a warning.
+    """
+    from .bands import REF_VELOCITY_1E8, band_levels, db_power, third_octave_bands
+
+    n = result.t.size
+    T = n * (result.t[1] - result.t[0]) if duration is None else chk.positive("duration", duration, "s")
+    pos = result.omega >= 0.0
+    freq = result.frequency[pos]
+    esd = 2.0 * np.abs(result.velocity_spectrum[:, pos]) ** 2  # one-sided ESD [(m/s)² s / Hz]
+    bands = third_octave_bands(fmin, fmax)
+    ms = band_levels(freq, esd / T, bands)  # NaN (with a warning) for bands beyond the grid's Nyquist
+    levels = np.full(ms.shape, np.nan)
+    ok = np.isfinite(ms)
+    levels[ok] = db_power(ms[ok], REF_VELOCITY_1E8**2)
+    return bands, levels
+
+
+def _axes(ax):
+    if ax is not None:
+        return ax.figure, ax
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.0, 3.6), layout="constrained")
+    return fig, fig.add_subplot()
+
+
+def plot_history(result: PassbyResult, receiver: int = 0, *, quantity: str = "velocity",
+                 label: str = "rail velocity", unit: str = "m/s", ax=None):
+    """Time history at one receiver (seed Fig. 8 for a rail, Fig. 9 for a soil component).
+
+    ``quantity`` is "velocity" or "response"; ``label`` and ``unit`` name the y axis. Returns the Figure.
+    """
+    chk.one_of("quantity", quantity, ("velocity", "response"))
+    i = chk.integer("receiver", receiver, 0, result.n_receivers - 1)
+    fig, ax = _axes(ax)
+    ax.plot(result.t, getattr(result, quantity)[i], lw=0.8)
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel(f"{label} [{unit}]")
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_spectrum(result: PassbyResult, receiver: int = 0, *, fmax: float = 80.0,
+                  label: str = "soil velocity", ax=None):
+    """Modulus of the fixed-frame velocity spectrum at x = 0 over 0 … fmax Hz (seed Fig. 10), |V(f)| in
+    [m s⁻¹ Hz⁻¹] (continuous FT of a velocity in m/s). Returns the Figure."""
+    i = chk.integer("receiver", receiver, 0, result.n_receivers - 1)
+    f = result.frequency
+    sel = (f >= 0.0) & (f <= chk.positive("fmax", fmax, "Hz"))
+    fig, ax = _axes(ax)
+    ax.plot(f[sel], np.abs(result.velocity_spectrum[i, sel]), lw=0.8)
+    ax.set_xlabel("frequency f [Hz]")
+    ax.set_ylabel(f"|{label} spectrum| [m s$^{{-1}}$ Hz$^{{-1}}$]")
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_contact_forces(forces, grid: MovingFrameGrid, *, rail: int = 0, axles=(0,), ax=None):
+    """Dynamic wheel/rail force histories of some axles on one rail (seed Fig. 16), [N]. Returns the Figure."""
+    f = chk.finite_array("forces", forces, dtype=np.complex128)
+    if f.ndim != 3 or f.shape[2] != grid.n:
+        raise ValueError(f"forces must have shape (n_rails, n_axles, {grid.n}), got {f.shape}")
+    r = chk.integer("rail", rail, 0, f.shape[0] - 1)
+    fig, ax = _axes(ax)
+    for a in axles:
+        a = chk.integer("axle", a, 0, f.shape[1] - 1)
+        ax.plot(grid.t, grid.history(f[r, a]).real, lw=0.8, label=f"axle {a + 1}")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel(f"dynamic contact force, rail {r + 1} [N]")
+    ax.legend(fontsize="small")
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_third_octave(bands, levels, *, labels=None, ax=None):
+    """One-third-octave levels [dB re 1e-8 m/s] against nominal band centres (seed Fig. 17). Returns the Figure."""
+    lv = np.atleast_2d(np.asarray(levels, dtype=float))
+    if lv.shape[-1] != len(bands):
+        raise ValueError(f"levels must end in len(bands) = {len(bands)}, got shape {lv.shape}")
+    fig, ax = _axes(ax)
+    x = np.arange(len(bands))
+    for j, row in enumerate(lv):
+        ax.step(x, row, where="mid", label=None if labels is None else labels[j])
+    ax.set_xticks(x, bands.labels, rotation=90, fontsize="small")
+    ax.set_xlabel("one-third-octave band centre frequency [Hz]")
+    ax.set_ylabel("velocity level L$_v$ [dB re 10$^{-8}$ m/s]")
+    if labels is not None:
+        ax.legend(fontsize="small")
+    ax.grid(True, alpha=0.3)
+    return fig
