@@ -17,6 +17,7 @@ import numpy as np
 from pip_tunnel import _checks as chk
 
 from .moving_load import MovingFrameGrid, check_speed
+from .unevenness import axle_phases
 
 #: |H_r(L/2)| / |H_r(0)| above this means the rail response has not decayed within half the moving-frame
 #: window L = 2π/Δk, so the periodic images of the k-sum contaminate the axle-to-axle receptances.
@@ -161,7 +162,7 @@ def axle_unevenness(unevenness, omega, axle_positions, speed) -> np.ndarray:
         raise ValueError(f"omega must be 1-D, got shape {w.shape}")
     if e.ndim != 2 or e.shape[1] != w.size:
         raise ValueError(f"unevenness must have shape (n_rails, {w.size}), got {e.shape}")
-    phase = np.exp(1j * np.outer(w, x) / v)  # (N_ω̃, n_axles)
+    phase = axle_phases(w, x, v).T  # (N_ω̃, n_axles)
     return (e.T[:, :, None] * phase[:, None, :]).reshape(w.size, -1)
 
 

@@ -407,12 +407,17 @@ def axle_profile_spectra(x, r, omega_tilde, speed: float, axle_positions) -> np.
     --------
     train.forces.axle_unevenness : the same phase factor applied to precomputed spectra of several rails.
     """
+    e0 = profile_spectrum(x, r, omega_tilde, speed)
+    return e0[None, ...] * axle_phases(omega_tilde, axle_positions, speed)
+
+
+def axle_phases(omega_tilde, axle_positions, speed: float) -> np.ndarray:
+    """e^{+iω̃ x̃_n / v}, shape ``(n_axles,) + omega_tilde.shape``: the delay of axle n behind x̃ = 0 (PHYSICS.md §5)."""
     xa = chk.finite_array("axle_positions", axle_positions)
     if xa.ndim != 1:
         raise ValueError(f"axle_positions must be 1-D, got shape {xa.shape}")
-    e0 = profile_spectrum(x, r, omega_tilde, speed)
-    v = float(speed)
-    return e0[None, ...] * np.exp(1j * np.multiply.outer(xa, np.asarray(omega_tilde, dtype=float)) / v)
+    v = chk.positive("speed", speed, "m/s")
+    return np.exp(1j * np.multiply.outer(xa, np.asarray(omega_tilde, dtype=float)) / v)
 
 
 # ---- readers ---------------------------------------------------------------------------------------------

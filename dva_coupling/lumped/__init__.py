@@ -1,1 +1,33 @@
-"""Lumped-DVA cases of seeds 000, 001 and 002 (reduced modules)."""
+"""Lumped-DVA cases of seeds 000, 001 and 002 (the reduced modules); their optimisation problems are in ``optim``.
+
+- classical absorber theory (Den Hartog, exact H∞, H2, Krenk, damped primaries): :mod:`.classical`
+- frequency-response, modal and equivalent-SDOF tools for any (M, C, K) with absorbers: :mod:`.mdof`
+- seed 001, drive-train TVA and piezoelectric harvester: :mod:`.drivetrain`, :mod:`.harvester`
+- seed 002, bolter miner with a DVA and an end stop: :mod:`.bolter_miner`
+"""
+from .bolter_miner import (
+    BolterDVA,
+    BolterMiner,
+    CuttingLoad,
+    acceleration_reductions,
+    frf,
+    frf_peaks,
+    system_matrices,
+    time_response,
+)
+from .classical import (
+    den_hartog,
+    fixed_points,
+    h2_norm,
+    h2_optimum,
+    hinf_optimum,
+    krenk,
+    modal_damping,
+    peak_amplitude,
+    primary_frf,
+)
+from .drivetrain import DriveTrain
+from .harvester import PiezoHarvester
+from .mdof import Absorber, attach_absorbers, equivalent_sdof, modal_analysis, receptance, tune_absorber
+
+__all__ = [name for name in dir() if not name.startswith("_")]
