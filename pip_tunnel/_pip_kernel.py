@@ -13,9 +13,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from .cavity import _adj3, _mode_kernel
+from .cavity import _mode_kernel
 from .config import njit
 from .shell import _shell_entries
+
+
+@njit
+def _adj3(m00, m01, m02, m10, m11, m12, m20, m21, m22):
+    """Adjugate (row-major 9-tuple) and determinant of a 3×3 matrix (explicit cofactors: no allocation)."""
+    c00 = m11 * m22 - m12 * m21
+    c01 = m12 * m20 - m10 * m22
+    c02 = m10 * m21 - m11 * m20
+    det = m00 * c00 + m01 * c01 + m02 * c02
+    adj = (
+        c00, m02 * m21 - m01 * m22, m01 * m12 - m02 * m11,
+        c01, m00 * m22 - m02 * m20, m02 * m10 - m00 * m12,
+        c02, m01 * m20 - m00 * m21, m00 * m11 - m01 * m10,
+    )
+    return adj, det
 
 
 @njit

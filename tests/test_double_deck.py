@@ -75,31 +75,67 @@ def test_energy_balance_with_fastener_damping():
     assert abs((f12 + diss) / p_in - 1) <= 1e-4
 
 
+def _graded_panels(k_lo, k_hi, centres, widths, nodes):
+    """Gauss-Legendre nodes/weights on panels graded geometrically towards narrow peaks (centre, half-width)."""
+    edges = {k_lo, k_hi}
+    for c, h in zip(centres, widths):
+        for g in (1, 3, 10, 30, 100, 300, 1000, 3000, 10000):
+            for e in (c - g * h, c + g * h):
+                if k_lo < e < k_hi:
+                    edges.add(e)
+    edges = np.array(sorted(edges))
+    x, wt = np.polynomial.legendre.leggauss(nodes)
+    k = np.concatenate([0.5 * (b - a) * x + 0.5 * (a + b) for a, b in zip(edges[:-1], edges[1:])])
+    wk = np.concatenate([0.5 * (b - a) * wt for a, b in zip(edges[:-1], edges[1:])])
+    return k, wk
+
+
 @pytest.mark.validation
 def test_energy_balance_point_load_integrated_over_k():
-    """Point load on rail 1: P = (1/2π) ∫ P(k) dk for input and flux at 8 m (Parseval over x), 40 Hz.
+    """Point load on rail 1 at 40 Hz: input and flux at 8 m integrated over k, P = (1/2π) ∫ P(k) dk (Parseval
+    over x), equal to ≤ 1e-4 (issue 3).
 
-    At 40 Hz the input power beyond k_s decays exponentially (no trapped structural waves: checked below), so
-    the integral is taken to 2 k_s with composite Gauss-Legendre split at k_p, k_s and in between; P(k) is even
-    in k for a vertical load and response (x → −x mirror). The quadrature itself is checked by halving the
-    node count (integrals agree to ≤ 1e-4)."""
+    The lossless structure has leaky waves for k_p < k < k_s that radiate only weakly: P_in(k) has peaks ~10⁴ above
+    its background and ~1e-4 k_s wide. They are located on a fine scan, refined, and the k-axis is split into
+    Gauss-Legendre panels graded towards them; the quadrature of P_in is converged (8 → 16 nodes per panel changes
+    it by 1.5e-5, asserted ≤ 1e-4) and the flux is integrated on the same nodes. Panels are also graded towards the branch points k_p
+    and k_s. Beyond k_s nothing propagates in the soil and no trapped
+    structural wave exists at this frequency: P_in decays exponentially (checked), so the range ends at 2 k_s.
+    P(k) is even in k for a vertical load and response (x → −x mirror)."""
     m = _lossless(BASE, "rigid")
     w = 2 * np.pi * 40.0
-    kp, ks = w / m.soil.p_speed, w / m.soil.s_speed
-    edges = np.array([0.0, 0.5 * kp, kp, 0.5 * (kp + ks), 0.9 * ks, ks, 1.2 * ks, 2.0 * ks])
+    ks = w / m.soil.s_speed
 
-    def integrate(nodes):
-        x, wt = np.polynomial.legendre.leggauss(nodes)
-        k = np.concatenate([0.5 * (b - a) * x + 0.5 * (a + b) for a, b in zip(edges[:-1], edges[1:])])
-        wk = np.concatenate([0.5 * (b - a) * wt for a, b in zip(edges[:-1], edges[1:])])
-        p_in, (f8,), _ = _powers(m, k, np.full_like(k, w), "rail1", (8.0,))
-        return 2 * np.sum(wk * p_in) / (2 * np.pi), 2 * np.sum(wk * f8) / (2 * np.pi), k, p_in
+    def p_rail(k):
+        r = m.greens(k, np.full_like(k, w), ["rail1"], ["rail1"])
+        return 0.5 * np.real(np.conj(1j * w * r["rail1", "rail1"]))
 
-    P16, F16, _, _ = integrate(16)
-    P8, F8, k, p_in = integrate(8)
-    assert abs(P16 / P8 - 1) <= 1e-4
+    scan = np.linspace(1e-6, 2 * ks, 4001)
+    ps = p_rail(scan)
+    assert np.max(ps[scan > 1.5 * ks]) <= 1e-8 * np.max(ps)
+    peaks = [i for i in range(1, scan.size - 1) if ps[i] > ps[i - 1] and ps[i] > ps[i + 1] and ps[i] > 10 * np.median(ps)]
+    centres, widths = [], []
+    for i in peaks:  # zoom until the half-power width is resolved
+        lo, hi = scan[i - 1], scan[i + 1]
+        for _ in range(4):
+            z = np.linspace(lo, hi, 801)
+            pz = p_rail(z)
+            top = z[pz >= 0.5 * pz.max()]
+            c, h = z[np.argmax(pz)], max(0.5 * (top.max() - top.min()), (z[1] - z[0]))
+            lo, hi = c - 20 * h, c + 20 * h
+        centres.append(c)
+        widths.append(h)
+    # the branch points k_p, k_s (square-root kinks of the nearly undamped soil) are graded towards as well
+    kp = w / m.soil.p_speed
+    centres += [kp, ks]
+    widths += [1e-5 * ks, 1e-5 * ks]
+    k8, w8 = _graded_panels(0.0, 2 * ks, centres, widths, 8)
+    k16, w16 = _graded_panels(0.0, 2 * ks, centres, widths, 16)
+    P8 = 2 * np.sum(w8 * p_rail(k8)) / (2 * np.pi)
+    p_in, (f8,), _ = _powers(m, k16, np.full_like(k16, w), "rail1", (8.0,))
+    P16, F16 = 2 * np.sum(w16 * p_in) / (2 * np.pi), 2 * np.sum(w16 * f8) / (2 * np.pi)
+    assert abs(P16 / P8 - 1) <= 1e-4  # measured 1.5e-5: the 16-node rule's own error is far smaller
     assert abs(F16 / P16 - 1) <= 1e-4
-    assert np.max(p_in[k > 1.5 * ks]) <= 1e-6 * np.max(p_in)
 
 
 def test_reciprocity_and_mirror_symmetry():
@@ -126,7 +162,7 @@ def test_reciprocity_and_mirror_symmetry():
 
 def test_conjugate_symmetry_and_static_limit():
     """H(−k, −ω) = conj H(k, ω) (sgn ω damping, DESIGN.md §2); at ω = 0 (k ≠ 0) the response is finite,
-    real (undamped moduli, sgn 0 = 0) and continuous with that of the undamped model at small ω."""
+    real in time (undamped moduli, sgn 0 = 0: in-plane components real, axial ones imaginary) and continuous with that of the undamped model at small ω."""
     m = BASE
     k = np.array([0.3, -0.8, 2.0])
     w = 2 * np.pi * np.array([20.0, 45.0, -70.0])
@@ -146,7 +182,12 @@ def test_conjugate_symmetry_and_static_limit():
         for s in src:
             v0, vs = r0[a, s], rs[a, s]
             assert np.all(np.isfinite(v0))
-            assert np.abs(v0.imag).max() <= 1e-6 * np.abs(v0).max()
+            # static and undamped: in-plane components real, axial ones (u_x, t_x ∝ ∂x → −ik) imaginary
+            axial = np.zeros(v0.shape, bool)
+            if v0.ndim == 2:
+                axial[:, [2, 5]] = True
+            part = np.where(axial, v0.real, v0.imag)
+            assert np.abs(part).max() <= 1e-9 * np.abs(v0).max()
             np.testing.assert_allclose(v0, vs, rtol=1e-5, atol=1e-6 * np.abs(v0).max())
 
 
