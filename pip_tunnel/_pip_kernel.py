@@ -11,6 +11,7 @@ matrices are block-diagonal in (r, x) | θ (cavity.py stores the torsion in the 
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from .cavity import _mode_kernel
@@ -49,7 +50,7 @@ def _store_receptance(n, h9, out):
                 out[1, i, j] = -v if ti != tj else v
 
 
-@njit
+@njit(parallel=True)
 def _receptance_kernel(n_max, k, omega, alpha, beta, kp2, lam, mu, ra, rb, radius, shell, out):
     """Ring-mode receptance (D_sh + K_cav)⁻¹ for P flat (k, ω) points and modes n = 0..n_max.
 
@@ -66,9 +67,9 @@ def _receptance_kernel(n_max, k, omega, alpha, beta, kp2, lam, mu, ra, rb, radiu
     out : ndarray(complex), shape (P, n_max+1, 2, 3, 3)  receptance [m³/N], (r, θ, x) × (r, θ, x)
     """
     young, eta, nu, rho, h, a = shell[0], shell[1], shell[2], shell[3], shell[4], shell[5]
-    kc = np.empty((2, 3, 3), dtype=np.complex128)
     one = 1.0 + 0.0j
-    for p in range(k.shape[0]):
+    for p in numba.prange(k.shape[0]):
+        kc = np.empty((2, 3, 3), dtype=np.complex128)
         kp = k[p]
         wp = omega[p]
         for n in range(n_max + 1):

@@ -13,25 +13,30 @@ Seed 003 §2.1 (after Clot et al., TUST 59, 2016). Per (k, ω) the model is solv
    their abscissae, solved together with the fastener forces for every source;
 6. soil receivers from the junction line loads through the ring-mode field of the cavity.
 
-At ω = 0 (the anti-diagonal of a moving-frame grid) the potentials of the cavity become degenerate; those
-points are evaluated at ω_ε = 1e-4 |k| c_s with every damping switched off (the static response is that of the
-undamped moduli, sgn 0 = 0), a relative perturbation of order 1e-8.
+At ω = 0 (the anti-diagonal of a moving-frame grid) the cavity's potentials are degenerate; those points take
+the static limits of :func:`pip_tunnel.cavity.cavity_stiffness` and :func:`~pip_tunnel.cavity.cavity_field`
+(undamped moduli, sgn 0 = 0) and the floor's own ω → 0 limit.
+
+Steps 2-6 run per point in one numba kernel (:mod:`pip_tunnel._double_deck_kernel`), parallel over points;
+``tests/naive_double_deck.py`` is its NumPy twin.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from . import _checks as chk
-from ._floor_kernel import floor_batch
+from ._double_deck_kernel import assemble_kernel
+from .cavity import cavity_field, cavity_stiffness
 from .config import RING_MODE_TOL
 from .floor import Floor
 from .greens import GreensResult, label_str
-from .junction import _obs_split, edge_rotation, junction_angles, junction_compliance
+from .junction import edge_rotation, junction_angles, trig_tables
 from .materials import Soil, Tunnel
-from .pip import N_MODES_MAX, PipTunnel, _angular
+from .pip import N_MODES_MAX, PipTunnel
+from .shell import shell_stiffness
 from .track import Track
 
 #: flat (k, ω) points solved at once (bounds the ring-mode intermediates to ~50 MB)
@@ -41,11 +46,6 @@ CHUNK = 512
 #: (tests/test_double_deck.py::test_ring_mode_rule); the terms reach their 1/n² asymptote only for n ≫ |k| a.
 JUNCTION_MODES_MIN = 100
 JUNCTION_MODES_PER_KA = 2.0
-#: relative size of the ω used in place of ω = 0 (see module docstring)
-STATIC_OMEGA = 1e-4
-
-_T = [0, 1, 2, 4, 5, 6]  # translational dofs of the two lines (floor: u, v, w; shell: r, θ, x)
-_ROT = [3, 7]
 
 
 def _parse(labels, allowed, name):
@@ -137,14 +137,6 @@ class DoubleDeckTunnel:
         kmax = float(np.max(np.abs(k))) if np.size(k) else 0.0
         return min(N_MODES_MAX, JUNCTION_MODES_MIN + math.ceil(JUNCTION_MODES_PER_KA * kmax * self.radius))
 
-    def _undamped(self) -> "DoubleDeckTunnel":
-        return replace(
-            self,
-            soil=replace(self.soil, damping_p=0.0, damping_s=0.0),
-            tunnel=replace(self.tunnel, loss_factor=0.0),
-            floor=replace(self.floor, loss_factor=0.0),
-        )
-
     # ---- public ----------------------------------------------------------------------------------
     def greens(self, k, omega, sources=("rail1", "rail2"), receivers=("rail1", "rail2")) -> GreensResult:
         """2.5D Green's functions for unit vertical point loads (down) at ``sources``.
@@ -196,19 +188,11 @@ class DoubleDeckTunnel:
         n_s = len(src)
         structural = np.empty((len(struct_rec), n_s, kf.size), complex)
         soil = np.empty((len(soil_rec), 6, n_s, kf.size), complex)
-        static = wf == 0.0
-        quiet = self._undamped() if np.any(static) else None
         for s0 in range(0, kf.size, CHUNK):
-            sl = slice(s0, s0 + CHUNK)
-            for mask, model in ((~static[sl], self), (static[sl], quiet)):
-                if not np.any(mask):
-                    continue
-                idx = np.arange(s0, min(s0 + CHUNK, kf.size))[mask]
-                kk, ww = kf[idx], wf[idx]
-                wk = ww if model is self else STATIC_OMEGA * np.abs(kk) * self.soil.s_speed
-                st, so = model._solve(kk, ww, wk, rails, y_fs, y_fr, src, struct_rec, soil_rec)
-                structural[..., idx] = st
-                soil[..., idx] = so
+            sl = slice(s0, min(s0 + CHUNK, kf.size))
+            st, so = self._solve(kf[sl], wf[sl], rails, y_fs, y_fr, src, struct_rec, soil_rec)
+            structural[..., sl] = st
+            soil[..., sl] = so
         return GreensResult(
             kb.copy(), wb.copy(), tuple(label_str(s) for s in src), tuple(label_str(r) for r in rec),
             structural.reshape(structural.shape[:2] + shape), soil.reshape(soil.shape[:3] + shape),
@@ -216,119 +200,84 @@ class DoubleDeckTunnel:
         )
 
     # ---- the per-chunk solve -----------------------------------------------------------------------
-    def _solve(self, kk, ww, wk, rails, y_fs, y_fr, src, struct_rec, soil_rec):
-        """Solve P points; ww is the true ω (damping signs, inertia), wk the ω used by the soil/floor."""
+    def mode_tables(self, kk, ww, n_max, radii=(), n_soil=0):
+        """Ring-mode receptances H (P, n_max+1, 2, 3, 3) [m³/N] and soil field tables per radius
+        (nRad, P, n_soil+1, 2, 6, 3) for flat points; ω = 0 points use the static limits of
+        :func:`cavity_stiffness` / :func:`cavity_field` (undamped moduli, sgn 0 = 0)."""
+        P = kk.size
+        pip = self.pip
+        a = self.radius
+        H = np.empty((P, n_max + 1, 2, 3, 3), complex)
+        F = np.empty((len(radii), P, n_soil + 1, 2, 6, 3), complex)
+        dyn = ww != 0.0
+        if np.all(dyn):  # the common case: no copies
+            H = pip._receptance_flat(kk, ww, n_max)
+            for i, r in enumerate(radii):
+                F[i] = pip._field_flat(kk, ww, n_soil, r)
+            return H, F
+        if np.any(dyn):
+            H[dyn] = pip._receptance_flat(kk[dyn], ww[dyn], n_max)
+            for i, r in enumerate(radii):
+                F[i, dyn] = pip._field_flat(kk[dyn], ww[dyn], n_soil, r)
+        if not np.all(dyn):
+            ks = kk[~dyn][:, None]
+            n = np.arange(n_max + 1)[None, :]
+            K = cavity_stiffness(self.soil, a, n, ks, 0.0) + shell_stiffness(self.tunnel, n, ks, 0.0)
+            Hs = np.linalg.inv(K[:, :, 0])  # family S; block-diagonal (r, x) | θ at n = 0
+            flip = np.array([[1, -1, 1], [-1, 1, -1], [1, -1, 1]])
+            Ha = Hs * flip  # family A = P H_S P, P = diag(1, −1, 1)
+            Hs[:, 0, 1, :] = Hs[:, 0, :, 1] = 0.0  # n = 0: sin 0θ ≡ 0 (as PipTunnel.mode_receptance)
+            Ha[:, 0] = 0.0
+            Ha[:, 0, 1, 1] = np.linalg.inv(K[:, 0, 0])[:, 1, 1]
+            H[~dyn] = np.stack([Hs, Ha], axis=2)
+            ns = np.arange(n_soil + 1)[None, :]
+            for i, r in enumerate(radii):
+                F[i, ~dyn] = cavity_field(self.soil, a, ns, ks, 0.0, r)
+        return H, F
+
+    def _solve(self, kk, ww, rails, y_fs, y_fr, src, struct_rec, soil_rec):
+        """Solve P flat points with the numba kernel (tests/naive_double_deck.py is its NumPy twin)."""
         P = kk.size
         a = self.radius
         pip = self.pip
         th = np.array(self.junction_thetas)
         n_j = self.junction_modes(kk)
+        radii = sorted({r for r, _ in soil_rec})
         n_soil = 0
         if soil_rec:
-            n_soil = min(N_MODES_MAX, pip.modes_needed(min(r for r, _ in soil_rec), wk))
+            n_soil = min(N_MODES_MAX, pip.modes_needed(min(radii), ww))
         n_max = max(n_j, n_soil)
-        H = pip._receptance_flat(kk, wk, n_max)  # (P, M, 2, 3, 3)
-        J = junction_compliance(H[:, : n_j + 1], a, th)  # (P, 8, 8)
-
-        # floor strip: loads at rails then floor sources; observation at rails then floor receivers
+        H, F = self.mode_tables(kk, ww, n_max, radii, n_soil)
+        trig, tails = trig_tables(th, n_j)
         fl = self.floor
         y_l = np.array(list(rails) + y_fs, float)
         y_o = np.array(list(rails) + y_fr, float)
-        nL, nO = y_l.size, y_o.size
         E = fl.young * (1.0 + 1j * fl.loss_factor * np.sign(ww))
-        Kf = np.empty((P, 8, 8), complex)
-        F0 = np.empty((P, 8, nL), complex)
-        G = np.empty((P, nO, nL), complex)
-        S = np.empty((P, nO, 8), complex)
-        status = np.zeros(P, np.int64)
-        floor_batch(kk, wk, E, fl.poisson, fl.density, fl.thickness, fl.width, y_l, y_o, Kf, F0, G, S, status)
-        if np.any(status):
-            raise FloatingPointError("DoubleDeckTunnel: singular floor edge matrix")
-
         R = np.zeros((8, 8))
         R[:4, :4] = edge_rotation(th[0])
         R[4:, 4:] = edge_rotation(th[1])
-        if fl.junction == "rigid":
-            Kt = R.T @ Kf @ R
-            A = np.eye(8) + J @ Kt
-            Ds = -np.linalg.solve(A, J @ (R.T @ F0))  # shell line displacements per floor load (P, 8, nL)
-            df = R @ Ds
-        else:
-            Kpp = Kf[:, _ROT][:, :, _ROT]
-            Kpt = Kf[:, _ROT][:, :, _T]
-            Ktp = Kf[:, _T][:, :, _ROT]
-            Kc = Kf[:, _T][:, :, _T] - Ktp @ np.linalg.solve(Kpp, Kpt)
-            F0c = F0[:, _T] - Ktp @ np.linalg.solve(Kpp, F0[:, _ROT])
-            R3 = R[np.ix_(_T, _T)]
-            Jt = J[:, _T][:, :, _T]
-            A = np.eye(6) + Jt @ (R3.T @ Kc @ R3)
-            Dt = -np.linalg.solve(A, Jt @ (R3.T @ F0c))
-            df = np.zeros((P, 8, nL), complex)
-            df[:, _T] = R3 @ Dt
-            df[:, _ROT] = -np.linalg.solve(Kpp, Kpt @ df[:, _T] + F0[:, _ROT])
-        Hfl = G + S @ df  # floor-on-tunnel receptance (P, nO, nL)
-        Fshell = -(R.T @ (Kf @ df + F0))  # line loads on the shell per floor load (P, 8, nL)
-        if fl.junction == "pinned":
-            Fshell[:, _ROT] = 0.0  # rounding only: the condensed floor transmits no moment
-
-        # rails on fasteners, solved with the fastener forces for every source
         rail = self.track.rail
-        Zr = rail.bending_stiffness * kk**4 - rail.mass_per_length * ww**2
-        kfd = self.track.fastener.dynamic_stiffness(ww)
+        zr = (rail.bending_stiffness * kk**4 - rail.mass_per_length * ww**2).astype(complex)
+        kfd = np.asarray(self.track.fastener.dynamic_stiffness(ww), complex)
+        jf = iter(range(2, 2 + len(y_fs)))
+        src_kind = np.array([int(l[-1]) - 1 if isinstance(l, str) else next(jf) for l in src], np.int64)
+        jo = iter(range(2, 2 + len(y_fr)))
+        rec_kind = np.array([int(l[-1]) - 1 if isinstance(l, str) else next(jo) for l in struct_rec], np.int64)
         n_s = len(src)
-        Msys = np.zeros((P, 4, 4), complex)
-        Msys[:, [0, 1], [0, 1]] = Zr[:, None]
-        Msys[:, [0, 1], [2, 3]] = 1.0
-        Msys[:, [2, 3], [0, 1]] = -kfd[:, None]
-        Msys[:, 2:, 2:] = np.eye(2) + kfd[:, None, None] * Hfl[:, :2, :2]
-        rhs = np.zeros((P, 4, n_s), complex)
-        ptot = np.zeros((P, nL, n_s), complex)
-        jf = 2
-        for s, lab in enumerate(src):
-            if isinstance(lab, str):
-                rhs[:, int(lab[-1]) - 1, s] = 1.0
-            else:
-                rhs[:, 2:, s] = -kfd[:, None] * Hfl[:, :2, jf]
-                ptot[:, jf, s] = 1.0
-                jf += 1
-        X = np.linalg.solve(Msys, rhs)
-        U, pr = X[:, :2], X[:, 2:]
-        ptot[:, :2] = pr
-        W = Hfl @ ptot  # (P, nO, n_s)
-
-        structural = np.empty((len(struct_rec), n_s, P), complex)
-        jo = 2
-        for i, lab in enumerate(struct_rec):
-            if isinstance(lab, str):
-                structural[i] = U[:, int(lab[-1]) - 1].T
-            else:
-                structural[i] = W[:, jo].T
-                jo += 1
-        soil = np.empty((len(soil_rec), 6, n_s, P), complex)
-        if soil_rec:
-            soil[:] = self._soil_field(kk, wk, H[:, : n_soil + 1], Fshell @ ptot, th, soil_rec)
-        return structural, soil
-
-    def _soil_field(self, kk, wk, H, Fline, th, soil_rec):
-        """Soil receivers from junction line loads Fline (P, 8, n_s): returns (n_rec, 6, n_s, P)."""
-        a = self.radius
-        P, M = H.shape[0], H.shape[1]
-        n = np.arange(M)
-        eps_a = np.where(n == 0, 1.0, 2.0) / (2.0 * np.pi * a)
-        # modal loads Q_f(n) = ε_n/(2πa) Σ_e O_f(n, θ_e)ᵀ F_e
-        Q = np.zeros((P, M, 2, 3, Fline.shape[-1]), complex)
-        for e in range(2):
-            for m in n:
-                o = _obs_split(int(m), a)  # (f, part, 4, 3)
-                O = np.cos(m * th[e]) * o[:, 0] + np.sin(m * th[e]) * o[:, 1]  # (f, 4, 3)
-                Q[:, m] += eps_a[m] * np.einsum("fiu,pis->pfus", O, Fline[:, 4 * e: 4 * e + 4])
-        Uw = np.einsum("pnfuv,pnfvs->pnfus", H, Q)  # wall displacement amplitudes
-        out = np.empty((len(soil_rec), 6, Fline.shape[-1], P), complex)
-        radii = sorted({r for r, _ in soil_rec})
-        for r in radii:
-            Fd = self.pip._field_flat(kk, wk, M - 1, r)  # (P, M, 2, 6, 3)
-            Y = np.einsum("pnfrj,pnfjs->pnfrs", Fd, Uw)
-            sel = [i for i, (ri, _) in enumerate(soil_rec) if ri == r]
-            ang = _angular(n, np.array([soil_rec[i][1] for i in sel]))[..., [0, 1, 2, 0, 1, 2]]  # (q, f, n, 6)
-            out[sel] = np.einsum("pnfrs,qfnr->qrsp", Y, ang)
-        return out
+        soil_r = np.array([radii.index(r) for r, _ in soil_rec], np.int64)
+        thq = np.array([t for _, t in soil_rec], float)
+        nn = np.arange(n_soil + 1)
+        soil_cos = np.cos(np.outer(thq, nn))
+        soil_sin = np.sin(np.outer(thq, nn))
+        structural = np.empty((P, len(struct_rec), n_s), complex)
+        soil = np.empty((P, len(soil_rec), 6, n_s), complex)
+        status = np.zeros(P, np.int64)
+        assemble_kernel(kk, ww, zr, kfd, E, H, n_j, a, trig, tails, R, fl.junction == "rigid", fl.poisson,
+                        fl.density, fl.thickness, fl.width, y_l, y_o, src_kind, rec_kind, F, n_soil, soil_r,
+                        soil_cos, soil_sin, th, structural, soil, status)
+        if np.any(status):
+            raise FloatingPointError(
+                f"DoubleDeckTunnel: singular system at {np.count_nonzero(status)} (k, omega) points "
+                f"(codes {sorted(set(status[status != 0].tolist()))}: 1 floor, 2 junction, 3 pinned edge, 4 rails)"
+            )
+        return np.moveaxis(structural, 0, -1), np.moveaxis(soil, 0, -1)

@@ -73,89 +73,159 @@ def edge_rotation(theta: float) -> np.ndarray:
     )
 
 
-def _obs_split(n: int, a: float):
-    """O_f(n, θ) = cos(nθ) Oc_f + sin(nθ) Os_f: the constant matrices (2 families, 2 parts, 4, 3)."""
-    o = np.zeros((2, 2, 4, 3))
-    # family S: cos part rows u_r, u_x; sin part rows u_θ, β
-    o[0, 0, 0, 0] = 1.0
-    o[0, 0, 2, 2] = 1.0
-    o[0, 1, 1, 1] = 1.0
-    o[0, 1, 3, 0] = n / a
-    o[0, 1, 3, 1] = 1.0 / a
-    # family A: cos part rows u_θ, β; sin part rows u_r, u_x
-    o[1, 0, 1, 1] = 1.0
-    o[1, 0, 3, 0] = -n / a
-    o[1, 0, 3, 1] = 1.0 / a
-    o[1, 1, 0, 0] = 1.0
-    o[1, 1, 2, 2] = 1.0
-    return o
-
-
 @njit
-def _coefficients(H, obs, eps_a, out):
-    """Per point and mode: trigonometric coefficient matrices of one line-pair term.
-
-    H : (P, M, 2, 3, 3); obs : (M, 2, 2, 4, 3) split observation matrices; eps_a : (M,) ε_n/(2πa).
-    out : (P, M, 4, 4, 4): [cos(nΔ), cos(nΣ), sin(nΔ), sin(nΣ)] coefficients, Δ = θ_e − θ_e', Σ = θ_e + θ_e'.
-    """
-    P, M = H.shape[0], H.shape[1]
-    opq = np.empty((2, 2, 4, 4), dtype=np.complex128)
-    for p in range(P):
-        for n in range(M):
-            for a_ in range(2):
-                for b_ in range(2):
-                    for i in range(4):
-                        for j in range(4):
-                            acc = 0j
-                            for f in range(2):
-                                for u in range(3):
-                                    oi = obs[n, f, a_, i, u]
-                                    if oi == 0.0:
-                                        continue
-                                    for v in range(3):
-                                        oj = obs[n, f, b_, j, v]
-                                        if oj != 0.0:
-                                            acc += oi * H[p, n, f, u, v] * oj
-                            opq[a_, b_, i, j] = acc
-            e = eps_a[n]
+def _obs_parts(n, a, out):
+    """O_f(n, θ) = cos(nθ) out[f, 0] + sin(nθ) out[f, 1]  (4×3 each; see pip_tunnel.junction)."""
+    for f in range(2):
+        for part in range(2):
             for i in range(4):
-                for j in range(4):
-                    cc, ss, cs, sc = opq[0, 0, i, j], opq[1, 1, i, j], opq[0, 1, i, j], opq[1, 0, i, j]
-                    out[p, n, 0, i, j] = 0.5 * e * (cc + ss)
-                    out[p, n, 1, i, j] = 0.5 * e * (cc - ss)
-                    out[p, n, 2, i, j] = 0.5 * e * (sc - cs)
-                    out[p, n, 3, i, j] = 0.5 * e * (sc + cs)
+                for j in range(3):
+                    out[f, part, i, j] = 0.0
+    out[0, 0, 0, 0] = 1.0
+    out[0, 0, 2, 2] = 1.0
+    out[0, 1, 1, 1] = 1.0
+    out[0, 1, 3, 0] = n / a
+    out[0, 1, 3, 1] = 1.0 / a
+    out[1, 0, 1, 1] = 1.0
+    out[1, 0, 3, 0] = -n / a
+    out[1, 0, 3, 1] = 1.0 / a
+    out[1, 1, 0, 0] = 1.0
+    out[1, 1, 2, 2] = 1.0
 
 
 @njit
-def _assemble(coef, trig, tails, tail_on, out):
-    """J[p] (8×8) from coefficient sequences.
+def _mode_coefficients(Hn, n, a, e, coef):
+    """coef[kind, i, j] of one mode's line-pair term, kinds [cos(nΔ), cos(nΣ), sin(nΔ), sin(nΣ)].
 
-    coef : (P, M, 4, 4, 4); trig : (2, 2, 4, M) values cos(nΔ), cos(nΣ), sin(nΔ), sin(nΣ) per line pair;
-    tails : (2, 2, 4, 2) closed-form tails [Σ_{n>N} g(nx)/n², /n³] for the four kinds; tail_on : bool.
+    For n ≥ 1 family A is P H_S P (P = diag(1, −1, 1)), and the products Σ_f O_f(θ_e) H_f O_f(θ_e')ᵀ collapse to
+    the closed forms below (generated symbolically; the cos(nΣ), sin(nΣ) kinds cancel between the families).
+    At n = 0 only the cos parts survive (sin 0θ ≡ 0): the S family's (r, x) block and the A family's torsion.
+    tests/naive_junction.py evaluates the general products as the twin.
     """
-    P, M = coef.shape[0], coef.shape[1]
-    N = M - 1
-    u = float(N - 1)
-    v = float(N)
-    for p in range(P):
-        for e in range(2):
-            for ep in range(2):
+    for kind in range(4):
+        for i in range(4):
+            for j in range(4):
+                coef[kind, i, j] = 0.0
+    if n == 0:
+        hs = Hn[0]
+        t = Hn[1, 1, 1]
+        coef[0, 0, 0] = e * hs[0, 0]
+        coef[0, 0, 2] = e * hs[0, 2]
+        coef[0, 2, 0] = e * hs[2, 0]
+        coef[0, 2, 2] = e * hs[2, 2]
+        coef[0, 1, 1] = e * t
+        coef[0, 1, 3] = e * t / a
+        coef[0, 3, 1] = e * t / a
+        coef[0, 3, 3] = e * t / (a * a)
+        return
+    h = Hn[0]
+    fn = float(n)
+    ia = 1.0 / a
+    coef[0, 0, 0] = e * h[0, 0]
+    coef[0, 0, 2] = e * h[0, 2]
+    coef[0, 1, 1] = e * h[1, 1]
+    coef[0, 1, 3] = e * (h[1, 0] * fn + h[1, 1]) * ia
+    coef[0, 2, 0] = e * h[2, 0]
+    coef[0, 2, 2] = e * h[2, 2]
+    coef[0, 3, 1] = e * (h[0, 1] * fn + h[1, 1]) * ia
+    coef[0, 3, 3] = e * (h[0, 0] * fn * fn + (h[0, 1] + h[1, 0]) * fn + h[1, 1]) * ia * ia
+    coef[2, 0, 1] = -e * h[0, 1]
+    coef[2, 0, 3] = -e * (h[0, 0] * fn + h[0, 1]) * ia
+    coef[2, 1, 0] = e * h[1, 0]
+    coef[2, 1, 2] = e * h[1, 2]
+    coef[2, 2, 1] = -e * h[2, 1]
+    coef[2, 2, 3] = -e * (h[2, 0] * fn + h[2, 1]) * ia
+    coef[2, 3, 0] = e * (h[0, 0] * fn + h[1, 0]) * ia
+    coef[2, 3, 2] = e * (h[0, 2] * fn + h[1, 2]) * ia
+
+
+@njit
+def _junction_point(H, n_j, a, trig, tails, tail_on, J, obs, coef, prev):
+    """8×8 junction compliance of one point from H[0..n_j] with the Kummer tail.
+
+    Only the cos(nΔ) and sin(nΔ) kinds survive (:func:`_mode_coefficients`) and Δ is 0 on the diagonal line
+    pairs and ±(θ_left − θ_right) off it, so three sums suffice: Σ C_n (both diagonal blocks), Σ C_n cos(nΔ) and
+    Σ S_n sin(nΔ) (the two off-diagonal blocks, sin odd in Δ). ``obs`` is unused scratch kept for the signature.
+    """
+    A0 = np.zeros((4, 4), np.complex128)
+    A1 = np.zeros((4, 4), np.complex128)
+    A2 = np.zeros((4, 4), np.complex128)
+    for n in range(n_j + 1):
+        e = (1.0 if n == 0 else 2.0) / (2.0 * np.pi * a)
+        _mode_coefficients(H[n], n, a, e, coef)
+        c = trig[0, 1, 0, n]
+        s = trig[0, 1, 2, n]
+        for i in range(4):
+            for j in range(4):
+                A0[i, j] += coef[0, i, j]
+                A1[i, j] += coef[0, i, j] * c
+                A2[i, j] += coef[2, i, j] * s
+        if n == n_j - 1:
+            for kind in range(4):
                 for i in range(4):
                     for j in range(4):
-                        acc = 0j
-                        for kind in range(4):
-                            s = 0j
-                            for n in range(M):
-                                s += coef[p, n, kind, i, j] * trig[e, ep, kind, n]
-                            if tail_on and N >= 3:
-                                xu = coef[p, N - 1, kind, i, j]
-                                xv = coef[p, N, kind, i, j]
-                                al = (xu * u**3 - xv * v**3) / (u - v)
-                                be = xu * u**3 - al * u
-                                s += al * tails[e, ep, kind, 0] + be * tails[e, ep, kind, 1]
-                            acc += s
-                        out[p, 4 * e + i, 4 * ep + j] = acc
+                        prev[kind, i, j] = coef[kind, i, j]
+    if tail_on and n_j >= 3:
+        u = float(n_j - 1)
+        v = float(n_j)
+        for i in range(4):
+            for j in range(4):
+                for kind, T, dest in ((0, 0, 0), (0, 1, 1), (2, 1, 2)):
+                    xu = prev[kind, i, j]
+                    xv = coef[kind, i, j]
+                    al = (xu * u**3 - xv * v**3) / (u - v)
+                    be = xu * u**3 - al * u
+                    # T = 0: diagonal pair (Δ = 0, cos kind); T = 1: the off-diagonal pair (0, 1)
+                    add = al * tails[0, T, kind, 0] + be * tails[0, T, kind, 1]
+                    if dest == 0:
+                        A0[i, j] += add
+                    elif dest == 1:
+                        A1[i, j] += add
+                    else:
+                        A2[i, j] += add
+    for i in range(4):
+        for j in range(4):
+            J[i, j] = A0[i, j]
+            J[4 + i, 4 + j] = A0[i, j]
+            J[i, 4 + j] = A1[i, j] + A2[i, j]
+            J[4 + i, j] = A1[i, j] - A2[i, j]
+
+
+@njit
+def _junction_batch(H, n_j, a, trig, tails, tail_on, out):
+    """_junction_point over P points: H (P, M, 2, 3, 3) → out (P, 8, 8)."""
+    obs = np.empty((2, 2, 4, 3))
+    coef = np.empty((4, 4, 4), np.complex128)
+    prev = np.zeros((4, 4, 4), np.complex128)
+    for p in range(H.shape[0]):
+        _junction_point(H[p], n_j, a, trig, tails, tail_on, out[p], obs, coef, prev)
+
+
+def trig_tables(thetas, n_last: int) -> tuple[np.ndarray, np.ndarray]:
+    """cos/sin of nΔ, nΣ per line pair for n = 0..n_last, and their closed-form Kummer tails.
+
+    Returns
+    -------
+    trig : ndarray(float), shape (2, 2, 4, n_last+1)
+        [cos(nΔ), cos(nΣ), sin(nΔ), sin(nΣ)] with Δ = θ_e − θ_e', Σ = θ_e + θ_e'.
+    tails : ndarray(float), shape (2, 2, 4, 2)
+        Σ_{n>N} g(nx)/n² and /n³ for the same four kinds (:mod:`pip_tunnel.ring_series`).
+    """
+    th = np.asarray(thetas, dtype=float)
+    n = np.arange(n_last + 1)
+    trig = np.empty((2, 2, 4, n_last + 1))
+    tails = np.zeros((2, 2, 4, 2))
+    for e in range(2):
+        for ep in range(2):
+            dl, sm = th[e] - th[ep], th[e] + th[ep]
+            trig[e, ep] = [np.cos(n * dl), np.cos(n * sm), np.sin(n * dl), np.sin(n * sm)]
+            if n_last >= 1:
+                td, ts = ring_series.tails(dl, n_last), ring_series.tails(sm, n_last)
+                tails[e, ep, 0] = td[[0, 1]]
+                tails[e, ep, 1] = ts[[0, 1]]
+                tails[e, ep, 2] = td[[2, 3]]
+                tails[e, ep, 3] = ts[[2, 3]]
+    return trig, tails
 
 
 def junction_compliance(H: np.ndarray, mean_radius: float, thetas, *, tail: bool = True) -> np.ndarray:
@@ -188,23 +258,7 @@ def junction_compliance(H: np.ndarray, mean_radius: float, thetas, *, tail: bool
     lead = H.shape[:-4]
     M = H.shape[-4]
     Hf = np.ascontiguousarray(H.reshape((-1, M, 2, 3, 3)), dtype=complex)
-    n = np.arange(M)
-    obs = np.stack([_obs_split(int(m), a) for m in n])
-    eps_a = np.where(n == 0, 1.0, 2.0) / (2.0 * np.pi * a)
-    coef = np.empty((Hf.shape[0], M, 4, 4, 4), dtype=complex)
-    _coefficients(Hf, obs, eps_a, coef)
-    trig = np.empty((2, 2, 4, M))
-    tails = np.zeros((2, 2, 4, 2))
-    for e in range(2):
-        for ep in range(2):
-            dl, sm = th[e] - th[ep], th[e] + th[ep]
-            trig[e, ep] = [np.cos(n * dl), np.cos(n * sm), np.sin(n * dl), np.sin(n * sm)]
-            if M - 1 >= 1:
-                td, ts = ring_series.tails(dl, M - 1), ring_series.tails(sm, M - 1)
-                tails[e, ep, 0] = td[[0, 1]]
-                tails[e, ep, 1] = ts[[0, 1]]
-                tails[e, ep, 2] = td[[2, 3]]
-                tails[e, ep, 3] = ts[[2, 3]]
+    trig, tails = trig_tables(th, M - 1)
     out = np.empty((Hf.shape[0], 8, 8), dtype=complex)
-    _assemble(coef, trig, tails, bool(tail), out)
+    _junction_batch(Hf, M - 1, a, trig, tails, bool(tail), out)
     return out.reshape(lead + (8, 8))

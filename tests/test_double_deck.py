@@ -242,3 +242,25 @@ def test_bad_inputs():
     with pytest.raises(ValueError, match="DoubleDeckTunnel.floor"):
         DoubleDeckTunnel(BASE.soil, BASE.tunnel, "floor", BASE.track)
     assert isinstance(BASE.floor, Floor)
+
+
+@pytest.mark.parametrize("junction", ["rigid", "pinned"])
+def test_kernel_against_numpy_twin(junction):
+    """The numba assembly kernel against its NumPy twin (tests/naive_double_deck.py), ≤ 1e-10 relative, on
+    dynamic and static (ω = 0) points, rails, floor and soil receivers."""
+    from tests import naive_double_deck
+
+    m = replace(BASE, floor=replace(BASE.floor, junction=junction))
+    k = np.array([0.0, 0.25, -0.6, 1.7, 0.4, -0.9])
+    w = 2 * np.pi * np.array([14.0, 31.5, 50.0, -70.0, 0.0, 0.0])
+    src = ["rail2", ("floor", -2.45), "rail1", ("floor", 4.95)]
+    struct = ["rail1", ("floor", 3.55), "rail2", ("floor", -4.95)]
+    soil_rec = [(12.0, 0.0), (12.0, np.pi / 2), (8.0, 2.0)]
+    args = (m.track.rail_positions, [-2.45, 4.95], [3.55, -4.95], src, struct, soil_rec)
+    st, so = m._solve(k, w, *args)
+    st_t, so_t = naive_double_deck.solve(m, k, w, *args)
+    assert np.abs(st - st_t).max() <= 1e-10 * np.abs(st_t).max()
+    for q in range(so.shape[0]):
+        for c in range(6):
+            ref = so_t[q, c]
+            assert np.abs(so[q, c] - ref).max() <= 1e-10 * np.abs(ref).max() + 1e-300

@@ -103,3 +103,14 @@ def test_junction_reciprocity():
         J = junction_compliance(_receptance(k, 20.0, 100), A, THETAS)
         Jm = junction_compliance(_receptance(-k, 20.0, 100), A, THETAS)
         assert np.abs(J.T - Jm).max() <= 1e-10 * np.abs(J).max()
+
+
+def test_kernel_against_numpy_twin():
+    """The numba junction kernel against the einsum twin (tests/naive_junction.py), with and without tail."""
+    from tests import naive_junction
+
+    H = np.stack([_receptance(k, f, 60) for k, f in ((0.0, 10.0), (0.4, 33.0), (-1.5, -50.0))])
+    for tail in (True, False):
+        J = junction_compliance(H, A, THETAS, tail=tail)
+        Jt = naive_junction.junction_compliance(H, A, THETAS, tail=tail)
+        assert np.abs(J - Jt).max() <= 1e-12 * np.abs(Jt).max()
