@@ -46,6 +46,10 @@ CHUNK = 512
 #: (tests/test_double_deck.py::test_ring_mode_rule); the terms reach their 1/n² asymptote only for n ≫ |k| a.
 JUNCTION_MODES_MIN = 100
 JUNCTION_MODES_PER_KA = 2.0
+#: with soil receivers requested: their field comes from the junction line FORCES, which converge more slowly
+#: than the displacements (at k = 2 rad/m, 60 Hz: 4.6e-4 at N = 100, 7.5e-5 at N = 180); 100 + 7|k|a keeps them
+#: at ~1e-4 over the soil receivers' k window (|k| ≲ 2.5 rad/m for the seed's hard soil)
+SOIL_JUNCTION_MODES_PER_KA = 7.0
 
 
 def _parse(labels, allowed, name):
@@ -78,8 +82,9 @@ class DoubleDeckTunnel:
     track : Track
         Two rails on fasteners; both rails must lie on the floor.
     n_modes : int or None
-        Ring modes of the junction series (None: the rule ``JUNCTION_MODES_MIN + 2 |k| a``). Soil receivers
-        use at least the count of :meth:`PipTunnel.modes_needed`.
+        Ring modes of the junction series (None: per point, ``JUNCTION_MODES_MIN + 2 |k| a``, or
+        ``+ 7 |k| a`` when soil receivers are requested). Soil receivers use at least the count of
+        :meth:`PipTunnel.modes_needed`.
     ring_tol : float
         Tolerance of the soil-receiver ring-mode rule [-] (PipTunnel).
 
@@ -137,6 +142,14 @@ class DoubleDeckTunnel:
         kmax = float(np.max(np.abs(k))) if np.size(k) else 0.0
         return min(N_MODES_MAX, JUNCTION_MODES_MIN + math.ceil(JUNCTION_MODES_PER_KA * kmax * self.radius))
 
+    def _modes_per_point(self, k, soil: bool = False) -> np.ndarray:
+        """The rule per point, rounded up to a multiple of 8 so that points share a few kernel calls."""
+        if self.n_modes is not None:
+            return np.full(np.shape(k), self.n_modes, np.int64)
+        per = SOIL_JUNCTION_MODES_PER_KA if soil else JUNCTION_MODES_PER_KA
+        n = JUNCTION_MODES_MIN + np.ceil(per * np.abs(k) * self.radius)
+        return np.minimum(N_MODES_MAX, 8 * np.ceil(n / 8)).astype(np.int64)
+
     # ---- public ----------------------------------------------------------------------------------
     def greens(self, k, omega, sources=("rail1", "rail2"), receivers=("rail1", "rail2")) -> GreensResult:
         """2.5D Green's functions for unit vertical point loads (down) at ``sources``.
@@ -188,11 +201,15 @@ class DoubleDeckTunnel:
         n_s = len(src)
         structural = np.empty((len(struct_rec), n_s, kf.size), complex)
         soil = np.empty((len(soil_rec), 6, n_s, kf.size), complex)
-        for s0 in range(0, kf.size, CHUNK):
-            sl = slice(s0, min(s0 + CHUNK, kf.size))
-            st, so = self._solve(kf[sl], wf[sl], rails, y_fs, y_fr, src, struct_rec, soil_rec)
-            structural[..., sl] = st
-            soil[..., sl] = so
+        # the junction mode count depends on each point's |k| only (not on how points are grouped)
+        n_pt = self._modes_per_point(kf, soil=bool(soil_rec))
+        for n_j in np.unique(n_pt):
+            idx = np.flatnonzero(n_pt == n_j)
+            for s0 in range(0, idx.size, CHUNK):
+                sel = idx[s0:s0 + CHUNK]
+                st, so = self._solve(kf[sel], wf[sel], int(n_j), rails, y_fs, y_fr, src, struct_rec, soil_rec)
+                structural[..., sel] = st
+                soil[..., sel] = so
         return GreensResult(
             kb.copy(), wb.copy(), tuple(label_str(s) for s in src), tuple(label_str(r) for r in rec),
             structural.reshape(structural.shape[:2] + shape), soil.reshape(soil.shape[:3] + shape),
@@ -235,13 +252,12 @@ class DoubleDeckTunnel:
                 F[i, ~dyn] = cavity_field(self.soil, a, ns, ks, 0.0, r)
         return H, F
 
-    def _solve(self, kk, ww, rails, y_fs, y_fr, src, struct_rec, soil_rec):
-        """Solve P flat points with the numba kernel (tests/naive_double_deck.py is its NumPy twin)."""
+    def _solve(self, kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec):
+        """Solve P flat points with n_j junction modes by the numba kernel (NumPy twin: tests/naive_double_deck.py)."""
         P = kk.size
         a = self.radius
         pip = self.pip
         th = np.array(self.junction_thetas)
-        n_j = self.junction_modes(kk)
         radii = sorted({r for r, _ in soil_rec})
         n_soil = 0
         if soil_rec:

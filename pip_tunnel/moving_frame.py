@@ -110,8 +110,13 @@ class MovingFrameGrid:
         return self.n * self.dx
 
     def fixed_frequency(self) -> np.ndarray:
-        """ω = ω̃ + kv on the grid [rad/s], shape (N_k, N_ω̃)."""
-        return self.omega[None, :] + self.speed * self.k[:, None]
+        """ω = ω̃ + kv on the grid [rad/s], shape (N_k, N_ω̃), computed exactly as Δω̃ (j_q + j_p) (vΔk = Δω̃),
+        so the anti-diagonal ω = 0 is exactly zero (the static points of the 2.5D model)."""
+        return self.domega * (self.j[None, :] + self.j[:, None]).astype(float)
+
+    def fixed_omega_at(self, p, q) -> np.ndarray:
+        """ω = Δω̃ (j_q + j_p) [rad/s] at grid indices p (into :attr:`k`) and q (into :attr:`omega`)."""
+        return self.domega * (self.j[np.asarray(q)] + self.j[np.asarray(p)]).astype(float)
 
     # ---- Green's functions in the moving frame ------------------------------------------------------
     def evaluate(self, h_bar: Callable, *, k_index=None, omega_index=None) -> np.ndarray:
@@ -134,10 +139,11 @@ class MovingFrameGrid:
         """
         if not callable(h_bar):
             raise ValueError(f"h_bar must be a callable (k, omega) -> array, got {type(h_bar).__name__}")
-        kk = self.k if k_index is None else self.k[k_index]
-        ww = self.omega if omega_index is None else self.omega[omega_index]
-        kg, wg = np.meshgrid(kk, ww, indexing="ij")
-        h = np.asarray(h_bar(kg, wg + self.speed * kg))
+        ip = np.arange(self.n) if k_index is None else np.arange(self.n)[k_index]
+        iq = np.arange(self.n) if omega_index is None else np.arange(self.n)[omega_index]
+        P, Q = np.meshgrid(ip, iq, indexing="ij")
+        kg = self.k[P]
+        h = np.asarray(h_bar(kg, self.fixed_omega_at(P, Q)))
         if h.shape[-2:] != kg.shape:
             raise ValueError(
                 f"h_bar must return an array ending in shape {kg.shape} (n_k, n_omega), got {h.shape}"

@@ -14,14 +14,13 @@ _T = [0, 1, 2, 4, 5, 6]
 _ROT = [3, 7]
 
 
-def solve(self, kk, ww, rails, y_fs, y_fr, src, struct_rec, soil_rec):
+def solve(self, kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec):
     """NumPy twin of DoubleDeckTunnel._solve (same arguments, same outputs)."""
     wk = ww
     P = kk.size
     a = self.radius
     pip = self.pip
     th = np.array(self.junction_thetas)
-    n_j = self.junction_modes(kk)
     radii = sorted({r for r, _ in soil_rec})
     n_soil = 0
     if soil_rec:

@@ -193,20 +193,22 @@ def test_conjugate_symmetry_and_static_limit():
 
 @pytest.mark.validation
 def test_ring_mode_rule():
-    """Ring-mode truncation (issue 3): the default rule (junction N = 100 + 2|k|a with the Kummer tail; soil
-    receivers at 12 m with PipTunnel's rule) against N = 400, for rails, floor points near the edge and soil
-    receivers at 12 m, ≤ 2e-4 relative (entries below 1e-8 of the largest are left out)."""
+    """Ring-mode truncation (issue 3): the default rule (junction N = 100 + 2|k|a, or 100 + 7|k|a with soil
+    receivers, with the Kummer tail; soil receivers at 12 m with PipTunnel's rule) against N = 400, for rails,
+    floor points near the edge and soil receivers at 12 m, ≤ 2e-4 relative (entries below 1e-8 of the largest
+    are left out), with and without soil receivers requested."""
     src = ["rail1", ("floor", 4.95)]
     rec = ["rail1", ("floor", 4.95), ("floor", 0.0), ("soil", 12.0, np.pi / 2), ("soil", 12.0, 0.3)]
     k = np.array([0.0, 0.5, 2.0, 4.0])
     w = 2 * np.pi * np.array([12.0, 30.0, 60.0, 40.0])
     ref = replace(BASE, n_modes=400).greens(k, w, src, rec)
-    got = BASE.greens(k, w, src, rec)
-    for a in rec:
-        for s in src:
-            big = np.abs(ref[a, s])
-            keep = big > 1e-8 * big.max()
-            np.testing.assert_allclose(got[a, s][keep], ref[a, s][keep], rtol=2e-4)
+    for recs in (rec, rec[:3]):
+        got = BASE.greens(k, w, src, recs)
+        for a in recs:
+            for s in src:
+                big = np.abs(ref[a, s])
+                keep = big > 1e-8 * big.max()
+                np.testing.assert_allclose(got[a, s][keep], ref[a, s][keep], rtol=2e-4)
 
 
 def test_save_load_roundtrip(tmp_path):
@@ -256,7 +258,7 @@ def test_kernel_against_numpy_twin(junction):
     src = ["rail2", ("floor", -2.45), "rail1", ("floor", 4.95)]
     struct = ["rail1", ("floor", 3.55), "rail2", ("floor", -4.95)]
     soil_rec = [(12.0, 0.0), (12.0, np.pi / 2), (8.0, 2.0)]
-    args = (m.track.rail_positions, [-2.45, 4.95], [3.55, -4.95], src, struct, soil_rec)
+    args = (m.junction_modes(k), m.track.rail_positions, [-2.45, 4.95], [3.55, -4.95], src, struct, soil_rec)
     st, so = m._solve(k, w, *args)
     st_t, so_t = naive_double_deck.solve(m, k, w, *args)
     assert np.abs(st - st_t).max() <= 1e-10 * np.abs(st_t).max()

@@ -4,6 +4,8 @@
 - frequency-response, modal and equivalent-SDOF tools for any (M, C, K) with absorbers: :mod:`.mdof`
 - seed 001, drive-train TVA and piezoelectric harvester: :mod:`.drivetrain`, :mod:`.harvester`
 - seed 002, bolter miner with a DVA and an end stop: :mod:`.bolter_miner`
+- seed 000, impact and particle absorbers, identification of the primary: :mod:`.impact`, :mod:`.particle`,
+  :mod:`.identification`
 """
 from .bolter_miner import (
     BolterDVA,
@@ -28,6 +30,19 @@ from .classical import (
 )
 from .drivetrain import DriveTrain
 from .harvester import PiezoHarvester
+from .identification import Identification, chain_frequencies, identify_primary
+from .impact import (
+    ContactLaw,
+    Container,
+    ImpactMass,
+    ImpactResult,
+    ImpactSystem,
+    impulse_response_max,
+    simulate,
+    steady_state_amplitude,
+)
+from .impact import Primary as ImpactPrimary
+from .particle import LinearAbsorber, ParticleDamper, PumpSystem, decay_damping_ratio
 from .mdof import Absorber, attach_absorbers, equivalent_sdof, modal_analysis, receptance, tune_absorber
 
 __all__ = [name for name in dir() if not name.startswith("_")]

@@ -1,0 +1,75 @@
+"""Moving-frame Green's functions on a pass-by grid (pip_tunnel.moving_greens)."""
+import numpy as np
+import pytest
+
+from pip_tunnel.moving_frame import MovingFrameGrid
+from pip_tunnel.moving_greens import moving_frame_greens
+from pip_tunnel.presets import seed_case
+
+MODEL = seed_case("H25")
+GRID = MovingFrameGrid(48, 1.0 / 40.0, 25.0)  # small: Δk = 0.21 rad/m, Δω̃ = 5.2 rad/s
+SRC = ["rail1", ("floor", 2.05)]
+REC = ["rail1", "rail2", ("floor", -3.45), ("soil", 12.0, np.pi / 2), ("soil", 12.0, 0.3)]
+
+
+def _direct(grid, rec, src):
+    k = np.broadcast_to(grid.k[:, None], (grid.n, grid.n))
+    w = grid.fixed_frequency()
+    origin = (k == 0) & (w == 0)
+    w = np.where(origin, 1.0, w)  # placeholder, zeroed below
+    # the same receiver grouping as moving_frame_greens (the junction mode rule depends on it)
+    group = [r for r in REC if isinstance(r, str) or r[0] != "soil"] if isinstance(rec, str) or rec[0] != "soil" \
+        else [r for r in REC if not isinstance(r, str) and r[0] == "soil"]
+    r = MODEL.greens(k, w, SRC, group)
+    out = r[rec, src]
+    out[origin] = 0.0
+    return out
+
+
+def test_matches_direct_evaluation_and_symmetry():
+    """Every evaluated (k, ω̃) equals H̄(k, ω̃ + kv) from DoubleDeckTunnel.greens (PHYSICS.md §0.3), including the
+    half obtained from H̃(−k, −ω̃) = conj H̃(k, ω̃); (0, 0) is zero by construction."""
+    wmax = float(np.max(np.abs(GRID.omega)))
+    mg = moving_frame_greens(MODEL, GRID, SRC, REC, omega_tilde_max=wmax, tol=1e-12)
+    assert mg.q.size == GRID.n and mg.p_struct.size == GRID.n
+    for rec in ("rail1", ("floor", -3.45)):
+        for src in SRC:
+            ref = _direct(GRID, rec, src)
+            np.testing.assert_allclose(mg.structural_block(rec, src), ref, rtol=1e-10, atol=1e-14 * np.abs(ref).max())
+    for rec in (("soil", 12.0, np.pi / 2), ("soil", 12.0, 0.3)):
+        ref = np.moveaxis(_direct(GRID, rec, "rail1"), -1, 0)[:, mg.p_soil]
+        got = mg.soil_block(rec, "rail1")
+        np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-12 * np.abs(ref).max())
+
+
+@pytest.mark.validation
+def test_soil_window_truncation_against_untruncated():
+    """The soil k window (tol = 1e-4) leaves out only values below 1e-4 of the largest (module docstring rule),
+    checked against the untruncated evaluation on the same grid."""
+    mg = moving_frame_greens(MODEL, GRID, ["rail1"], [("soil", 12.0, np.pi / 2)], tol=1e-4)
+    full = np.moveaxis(_direct(GRID, ("soil", 12.0, np.pi / 2), "rail1"), -1, 0)[:, :, mg.q]
+    outside = np.ones(GRID.n, bool)
+    outside[mg.p_soil] = False
+    assert outside.any() and mg.p_soil.size < GRID.n
+    for c in range(6):
+        assert np.abs(full[c][outside]).max() <= 1e-4 * np.abs(full[c]).max()
+
+
+def test_cache_resume(tmp_path):
+    """A cached evaluation reloads chunk files instead of recomputing and gives identical arrays."""
+    a = moving_frame_greens(MODEL, GRID, ["rail1"], ["rail1"], cache_dir=tmp_path)
+    files = sorted(tmp_path.glob("*.npy"))
+    assert files
+    calls = []
+    b = moving_frame_greens(MODEL, GRID, ["rail1"], ["rail1"], cache_dir=tmp_path, progress=lambda *x: calls.append(x))
+    np.testing.assert_array_equal(a.structural, b.structural)
+    assert calls and calls[-1][0] == calls[-1][1]
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="MovingFrameGrid"):
+        moving_frame_greens(MODEL, "grid")
+    with pytest.raises(ValueError, match="shear-wave speed"):
+        moving_frame_greens(MODEL, MovingFrameGrid(16, 0.01, 400.0))
+    with pytest.raises(ValueError, match="tol"):
+        moving_frame_greens(MODEL, GRID, tol=0.5)
