@@ -91,3 +91,26 @@ def one_of(name: str, value: Any, allowed: tuple) -> Any:
     if value not in allowed:
         raise ValueError(f"{name} must be one of {allowed}, got {_fmt(value)}")
     return value
+
+
+def set_fields(obj, **checked) -> None:
+    """Store validated values on a frozen dataclass (``object.__setattr__`` in one place)."""
+    for name, value in checked.items():
+        object.__setattr__(obj, name, value)
+
+
+def isotropic(obj) -> None:
+    """Validate ``young`` (> 0 Pa), ``poisson`` (in (-1, 0.5)) and ``density`` (> 0 kg/m³) of an elastic material
+    dataclass in place; errors name ``Class.field``."""
+    name = type(obj).__name__
+    set_fields(
+        obj,
+        young=positive(f"{name}.young", obj.young, "Pa"),
+        poisson=in_range(f"{name}.poisson", obj.poisson, -1.0, 0.5, lo_open=True, hi_open=True),
+        density=positive(f"{name}.density", obj.density, "kg/m^3"),
+    )
+
+
+def loss_factor(obj) -> None:
+    """Validate ``loss_factor`` (in [0, 1)) in place."""
+    set_fields(obj, loss_factor=in_range(f"{type(obj).__name__}.loss_factor", obj.loss_factor, 0.0, 1.0, hi_open=True))

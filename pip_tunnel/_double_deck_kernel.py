@@ -14,7 +14,7 @@ import numba
 
 from ._floor_kernel import _floor_point
 from .junction import _junction_point, _obs_parts
-from ._linalg import solve_inplace
+from ._linalg import matmul, solve_inplace
 from .config import NJIT
 
 
@@ -42,6 +42,7 @@ def assemble_kernel(k, w_kin, zr, kfd, E, H, n_j, a, trig, tails, R, rigid, nu, 
     structural : (P, nR, nS) complex out [m²/N]; soil : (P, nQ, 6, nS) complex out; status : (P,) int out
     """
     P = k.shape[0]
+    Rc = R.astype(np.complex128)
     nL = y_l.shape[0]
     nO = y_o.shape[0]
     nS = src_kind.shape[0]
@@ -63,50 +64,24 @@ def assemble_kernel(k, w_kin, zr, kfd, E, H, n_j, a, trig, tails, R, rigid, nu, 
             status[p] = 1
             continue
         # Kt = Rᵀ Kf R, F0t = Rᵀ F0
-        KR = np.zeros((8, 8), np.complex128)
-        for i in range(8):
-            for j in range(8):
-                acc = 0j
-                for l in range(8):
-                    acc += Kf[i, l] * R[l, j]
-                KR[i, j] = acc
-        Kt = np.zeros((8, 8), np.complex128)
-        F0t = np.zeros((8, nL), np.complex128)
-        for i in range(8):
-            for j in range(8):
-                acc = 0j
-                for l in range(8):
-                    acc += R[l, i] * KR[l, j]
-                Kt[i, j] = acc
-            for j in range(nL):
-                acc = 0j
-                for l in range(8):
-                    acc += R[l, i] * F0[l, j]
-                F0t[i, j] = acc
+        KR = np.empty((8, 8), np.complex128)
+        matmul(Kf, Rc, KR)
+        Kt = np.empty((8, 8), np.complex128)
+        matmul(Rc, KR, Kt, 1.0, True)
+        F0t = np.empty((8, nL), np.complex128)
+        matmul(Rc, F0, F0t, 1.0, True)
         df = np.zeros((8, nL), np.complex128)
         if rigid:
-            A = np.eye(8).astype(np.complex128)
-            rhs = np.zeros((8, nL), np.complex128)
+            A = np.empty((8, 8), np.complex128)
+            matmul(J, Kt, A)
             for i in range(8):
-                for j in range(8):
-                    acc = 0j
-                    for l in range(8):
-                        acc += J[i, l] * Kt[l, j]
-                    A[i, j] += acc
-                for j in range(nL):
-                    acc = 0j
-                    for l in range(8):
-                        acc += J[i, l] * F0t[l, j]
-                    rhs[i, j] = -acc
+                A[i, i] += 1.0
+            rhs = np.empty((8, nL), np.complex128)
+            matmul(J, F0t, rhs, -1.0)
             if solve_inplace(A, rhs) != 0:
                 status[p] = 2
                 continue
-            for i in range(8):
-                for j in range(nL):
-                    acc = 0j
-                    for l in range(8):
-                        acc += R[i, l] * rhs[l, j]
-                    df[i, j] = acc
+            matmul(Rc, rhs, df)
         else:
             # pinned: condense the floor rotations (no edge moment), translations only on the shell
             T = (0, 1, 2, 4, 5, 6)
@@ -179,30 +154,21 @@ def assemble_kernel(k, w_kin, zr, kfd, E, H, n_j, a, trig, tails, R, rigid, nu, 
                     df[3 + 4 * i, j] = -acc
         # floor-on-tunnel receptance Hfl = G + S df ; forces on the shell Fsh = −Rᵀ (Kf df + F0)
         Hfl = np.empty((nO, nL), np.complex128)
+        matmul(S, df, Hfl)
+        ff = np.empty((8, nL), np.complex128)
+        matmul(Kf, df, ff)
         for i in range(nO):
             for j in range(nL):
-                acc = G[i, j]
-                for l in range(8):
-                    acc += S[i, l] * df[l, j]
-                Hfl[i, j] = acc
-        ff = np.empty((8, nL), np.complex128)
+                Hfl[i, j] += G[i, j]
         for i in range(8):
             for j in range(nL):
-                acc = F0[i, j]
-                for l in range(8):
-                    acc += Kf[i, l] * df[l, j]
-                ff[i, j] = acc
+                ff[i, j] += F0[i, j]
         if not rigid:
             for j in range(nL):
                 ff[3, j] = 0.0
                 ff[7, j] = 0.0
         Fsh = np.empty((8, nL), np.complex128)
-        for i in range(8):
-            for j in range(nL):
-                acc = 0j
-                for l in range(8):
-                    acc -= R[l, i] * ff[l, j]
-                Fsh[i, j] = acc
+        matmul(Rc, ff, Fsh, -1.0, True)
         # rails: [Zr I, I; −kfd I, I + kfd Hrr] [U; p] = [F; −kfd h]
         M4 = np.zeros((4, 4), np.complex128)
         for i in range(2):
@@ -241,12 +207,7 @@ def assemble_kernel(k, w_kin, zr, kfd, E, H, n_j, a, trig, tails, R, rigid, nu, 
             continue
         # soil: line loads per source, then per unit line load l the receivers' field
         Fl = np.empty((8, nS), np.complex128)
-        for i in range(8):
-            for s in range(nS):
-                acc = 0j
-                for j in range(nL):
-                    acc += Fsh[i, j] * ptot[j, s]
-                Fl[i, s] = acc
+        matmul(Fsh, ptot, Fl)
         Y = np.zeros((nQ, 6, 8), np.complex128)
         Q = np.empty((2, 3, 8), np.complex128)
         U = np.empty((2, 3, 8), np.complex128)
@@ -290,9 +251,4 @@ def assemble_kernel(k, w_kin, zr, kfd, E, H, n_j, a, trig, tails, R, rigid, nu, 
                                 g = soil_cos[q, n] if use_cos else soil_sin[q, n]
                                 Y[q, row, l] += acc * g
         for q in range(nQ):
-            for row in range(6):
-                for s in range(nS):
-                    acc = 0j
-                    for l in range(8):
-                        acc += Y[q, row, l] * Fl[l, s]
-                    soil[p, q, row, s] = acc
+            matmul(Y[q], Fl, soil[p, q])

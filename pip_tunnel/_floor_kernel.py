@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._linalg import solve_inplace
+from ._linalg import matmul, solve_inplace
 from .config import njit
 
 #: below this |κ²|/|k|² the bending (and in-plane) exponent pairs are nearly degenerate (ω → 0); they are
@@ -183,30 +183,20 @@ def _floor_point(k, omega, E, nu, rho, h, b, ys, yo, K, F0, G, S):
     Aw = A.copy()
     if solve_inplace(Aw, rhs) != 0:
         return 1
-    # K = B A^-1 ; c_clamped = -A^-1 d_inf ; F0 = f_inf + B c
-    for i in range(8):
-        for j in range(8):
-            acc = 0j
-            for l in range(8):
-                acc += B[i, l] * rhs[l, j]
-            K[i, j] = acc
-        for q in range(ns):
-            acc = 0j
-            for l in range(8):
-                acc -= B[i, l] * rhs[l, 8 + q]
-            F0[i, q] = finf[i, q] + acc
+    # K = B A^-1 ; c_clamped = -A^-1 d_inf ; F0 = f_inf + B c ; S = Φ A^-1 ; G = g_inf + Φ c
+    matmul(B, rhs[:, :8], K)
+    matmul(B, rhs[:, 8:], F0, -1.0)
+    phi = np.empty((no, 8), dtype=np.complex128)
     for o in range(no):
-        phi = _basis_w(ex, b, yo[o])
-        for j in range(8):
-            acc = 0j
-            for l in range(8):
-                acc += phi[l] * rhs[l, j]
-            S[o, j] = acc
+        phi[o] = _basis_w(ex, b, yo[o])
+    matmul(phi, rhs[:, :8], S)
+    matmul(phi, rhs[:, 8:], G, -1.0)
+    for i in range(8):
         for q in range(ns):
-            acc = 0j
-            for l in range(8):
-                acc -= phi[l] * rhs[l, 8 + q]
-            G[o, q] = _green_line(yo[o] - ys[q], lam1, lam2, D, 0, b) + acc
+            F0[i, q] += finf[i, q]
+    for o in range(no):
+        for q in range(ns):
+            G[o, q] += _green_line(yo[o] - ys[q], lam1, lam2, D, 0, b)
     return 0
 
 

@@ -52,3 +52,16 @@ def solve_inplace(a, b):
                 s -= a[col, k] * b[k, c]
             b[col, c] = s * inv
     return 0
+
+
+@njit
+def matmul(a, b, out, alpha=1.0, transpose_a=False):
+    """out = alpha · op(a) @ b with op(a) = a or aᵀ; out (m, n) must not alias a or b."""
+    m, n = out.shape
+    kk = a.shape[0] if transpose_a else a.shape[1]
+    for i in range(m):
+        for j in range(n):
+            acc = 0j
+            for l in range(kk):
+                acc += (a[l, i] if transpose_a else a[i, l]) * b[l, j]
+            out[i, j] = alpha * acc

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .cavity import _mode_kernel
+from ._cavity_kernel import _mode_kernel
 from .config import njit
 from .shell import _shell_entries
 

@@ -68,11 +68,7 @@ class Floor:
     junction: str = "rigid"
 
     def __post_init__(self):
-        object.__setattr__(self, "young", chk.positive("Floor.young", self.young, "Pa"))
-        object.__setattr__(
-            self, "poisson", chk.in_range("Floor.poisson", self.poisson, -1.0, 0.5, lo_open=True, hi_open=True)
-        )
-        object.__setattr__(self, "density", chk.positive("Floor.density", self.density, "kg/m^3"))
+        chk.isotropic(self)
         w = chk.positive("Floor.width", self.width, "m")
         object.__setattr__(self, "width", w)
         object.__setattr__(
@@ -80,9 +76,7 @@ class Floor:
             "thickness",
             chk.in_range("Floor.thickness", self.thickness, 0.0, w, lo_open=True, hi_open=True, unit="m (< width)"),
         )
-        object.__setattr__(
-            self, "loss_factor", chk.in_range("Floor.loss_factor", self.loss_factor, 0.0, 1.0, hi_open=True)
-        )
+        chk.loss_factor(self)
         if self.depth is not None:
             object.__setattr__(self, "depth", chk.finite("Floor.depth", self.depth))
         chk.one_of("Floor.junction", self.junction, ("rigid", "pinned"))

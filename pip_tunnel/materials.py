@@ -44,11 +44,7 @@ class Soil:
     damping_s: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "young", chk.positive("Soil.young", self.young, "Pa"))
-        object.__setattr__(
-            self, "poisson", chk.in_range("Soil.poisson", self.poisson, -1.0, 0.5, lo_open=True, hi_open=True)
-        )
-        object.__setattr__(self, "density", chk.positive("Soil.density", self.density, "kg/m^3"))
+        chk.isotropic(self)
         for f in ("damping_p", "damping_s"):
             object.__setattr__(self, f, chk.in_range(f"Soil.{f}", getattr(self, f), 0.0, 0.5, hi_open=True))
 
@@ -159,11 +155,7 @@ class Tunnel:
     loss_factor: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "young", chk.positive("Tunnel.young", self.young, "Pa"))
-        object.__setattr__(
-            self, "poisson", chk.in_range("Tunnel.poisson", self.poisson, -1.0, 0.5, lo_open=True, hi_open=True)
-        )
-        object.__setattr__(self, "density", chk.positive("Tunnel.density", self.density, "kg/m^3"))
+        chk.isotropic(self)
         r = chk.positive("Tunnel.inner_radius", self.inner_radius, "m")
         object.__setattr__(self, "inner_radius", r)
         object.__setattr__(
@@ -171,9 +163,7 @@ class Tunnel:
             "thickness",
             chk.in_range("Tunnel.thickness", self.thickness, 0.0, r, lo_open=True, hi_open=True, unit="m (< inner_radius)"),
         )
-        object.__setattr__(
-            self, "loss_factor", chk.in_range("Tunnel.loss_factor", self.loss_factor, 0.0, 1.0, hi_open=True)
-        )
+        chk.loss_factor(self)
 
     @property
     def mean_radius(self) -> float:

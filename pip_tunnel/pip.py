@@ -40,7 +40,8 @@ import numpy as np
 from . import _checks as chk
 from ._pip_kernel import _receptance_kernel
 from .bessel import kv_ratio_orders
-from .cavity import _field_kernel, radial_wavenumbers
+from ._cavity_kernel import _field_kernel
+from .cavity import radial_wavenumbers
 from .config import RING_MODE_TOL
 from .materials import Soil, Tunnel
 from .shell import _shell_scalars

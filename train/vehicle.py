@@ -33,6 +33,15 @@ _WHEEL_SLICE = slice(N_DOF - N_WHEELS, N_DOF)
 
 
 @njit
+def _dynamic_matrix(w, mass, damping, stiffness, dyn):
+    """dyn = K + iωC − ω²M (the vehicle's dynamic stiffness at one ω)."""
+    d = mass.shape[0]
+    for a in range(d):
+        for b in range(d):
+            dyn[a, b] = stiffness[a, b] - w * w * mass[a, b] + 1j * w * damping[a, b]
+
+
+@njit
 def _wheel_receptance_kernel(omega, mass, damping, stiffness, out):
     """out[i] = [(K + iω_i C − ω_i² M)^{-1}]_ww for the last ``out.shape[1]`` DOFs (the wheels).
 
@@ -45,10 +54,7 @@ def _wheel_receptance_kernel(omega, mass, damping, stiffness, out):
         rhs[d - nw + j, j] = 1.0
     dyn = np.empty((d, d), dtype=np.complex128)
     for i in range(omega.shape[0]):
-        w = omega[i]
-        for a in range(d):
-            for b in range(d):
-                dyn[a, b] = stiffness[a, b] - w * w * mass[a, b] + 1j * w * damping[a, b]
+        _dynamic_matrix(omega[i], mass, damping, stiffness, dyn)
         x = np.linalg.solve(dyn, rhs)
         for a in range(nw):
             for b in range(nw):
@@ -65,10 +71,7 @@ def _wheel_impedance_kernel(omega, mass, damping, stiffness, out):
     ni = d - nw
     dyn = np.empty((d, d), dtype=np.complex128)
     for i in range(omega.shape[0]):
-        w = omega[i]
-        for a in range(d):
-            for b in range(d):
-                dyn[a, b] = stiffness[a, b] - w * w * mass[a, b] + 1j * w * damping[a, b]
+        _dynamic_matrix(omega[i], mass, damping, stiffness, dyn)
         dii = np.ascontiguousarray(dyn[:ni, :ni])
         diw = np.ascontiguousarray(dyn[:ni, ni:])
         y = np.linalg.solve(dii, diw)

@@ -88,17 +88,17 @@ class ContactLaw:
 
 
 @dataclass(frozen=True)
-class Primary:
-    """Primary (base) system, SDOF.
+class Oscillator:
+    """Linear mass-spring-dashpot (m, k, c); the base of :class:`Primary` and ``particle.LinearAbsorber``.
 
     Parameters
     ----------
     mass : float
-        m1 [kg], > 0.
+        m [kg], > 0.
     stiffness : float
-        k1 [N/m], > 0.
+        k [N/m], > 0.
     damping : float
-        c1 [N s/m], >= 0.
+        c [N s/m], >= 0.
     """
 
     mass: float
@@ -106,23 +106,30 @@ class Primary:
     damping: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "mass", chk.positive("Primary.mass", self.mass, "kg"))
-        object.__setattr__(self, "stiffness", chk.positive("Primary.stiffness", self.stiffness, "N/m"))
-        object.__setattr__(self, "damping", chk.nonnegative("Primary.damping", self.damping, "N s/m"))
+        name = type(self).__name__
+        object.__setattr__(self, "mass", chk.positive(f"{name}.mass", self.mass, "kg"))
+        object.__setattr__(self, "stiffness", chk.positive(f"{name}.stiffness", self.stiffness, "N/m"))
+        object.__setattr__(self, "damping", chk.nonnegative(f"{name}.damping", self.damping, "N s/m"))
 
     @classmethod
-    def from_frequency(cls, mass: float, frequency: float, proportional_damping: float = 0.0) -> Primary:
+    def from_frequency(cls, mass: float, frequency: float, proportional_damping: float = 0.0):
         """From f [Hz] and the seed's proportional damping D [s] (c = D k, seed 000 "D_1 = 0.03")."""
-        m = chk.positive("Primary.mass", mass, "kg")
-        f = chk.positive("Primary.frequency", frequency, "Hz")
-        d = chk.nonnegative("Primary.proportional_damping", proportional_damping, "s")
+        name = cls.__name__
+        m = chk.positive(f"{name}.mass", mass, "kg")
+        f = chk.positive(f"{name}.frequency", frequency, "Hz")
+        d = chk.nonnegative(f"{name}.proportional_damping", proportional_damping, "s")
         k = m * (2.0 * math.pi * f) ** 2
         return cls(m, k, d * k)
 
     @property
     def frequency(self) -> float:
-        """sqrt(k1/m1) / 2 pi [Hz]."""
+        """sqrt(k/m) / 2 pi [Hz]."""
         return math.sqrt(self.stiffness / self.mass) / (2.0 * math.pi)
+
+
+@dataclass(frozen=True)
+class Primary(Oscillator):
+    """Primary (base) system, SDOF: m1 [kg] > 0, k1 [N/m] > 0, c1 [N s/m] >= 0 (seed 000)."""
 
     @property
     def damping_ratio(self) -> float:

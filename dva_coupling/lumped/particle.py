@@ -24,42 +24,13 @@ import numpy as np
 
 from pip_tunnel import _checks as chk
 
-from .impact import ContactLaw, Container, ImpactMass, ImpactSystem, Primary
+from .impact import ContactLaw, Container, ImpactMass, ImpactSystem, Oscillator, Primary
 
 
 @dataclass(frozen=True)
-class LinearAbsorber:
-    """Linear absorber (m_A, k_A, c_A) on the primary (seed 000, Eq. 7).
-
-    Parameters
-    ----------
-    mass : float       m_A [kg], > 0
-    stiffness : float  k_A [N/m], > 0
-    damping : float    c_A [N s/m], >= 0 (the seed's k_A D_A)
-    """
-
-    mass: float
-    stiffness: float
-    damping: float = 0.0
-
-    def __post_init__(self):
-        object.__setattr__(self, "mass", chk.positive("LinearAbsorber.mass", self.mass, "kg"))
-        object.__setattr__(self, "stiffness", chk.positive("LinearAbsorber.stiffness", self.stiffness, "N/m"))
-        object.__setattr__(self, "damping", chk.nonnegative("LinearAbsorber.damping", self.damping, "N s/m"))
-
-    @classmethod
-    def from_frequency(cls, mass: float, frequency: float, proportional_damping: float = 0.0) -> LinearAbsorber:
-        """From f_A [Hz] and the seed's proportional damping D_A [s] (c = D k)."""
-        m = chk.positive("LinearAbsorber.mass", mass, "kg")
-        f = chk.positive("LinearAbsorber.frequency", frequency, "Hz")
-        d = chk.nonnegative("LinearAbsorber.proportional_damping", proportional_damping, "s")
-        k = m * (2 * math.pi * f) ** 2
-        return cls(m, k, d * k)
-
-    @property
-    def frequency(self) -> float:
-        """sqrt(k_A/m_A) / 2 pi [Hz]."""
-        return math.sqrt(self.stiffness / self.mass) / (2 * math.pi)
+class LinearAbsorber(Oscillator):
+    """Linear absorber (m_A [kg] > 0, k_A [N/m] > 0, c_A [N s/m] >= 0, the seed's k_A D_A) on the primary
+    (seed 000, Eq. 7); ``from_frequency(m_A, f_A, D_A)`` as :class:`impact.Oscillator`."""
 
     def dynamic_stiffness(self, omega) -> np.ndarray:
         """Force on its attachment per unit attachment displacement, (k + i w c)(-m w^2)/(k + i w c - m w^2)
