@@ -7,7 +7,8 @@ the untruncated result):
 
 - the band |ω̃| ≤ ω̃_max of the force spectrum (seed Eq. 32: ω̃_max = ω_max (1 + v/c_s));
 - half of it: H̃(−k, −ω̃) = conj H̃(k, ω̃) (real time signals, DESIGN.md §2) gives the rest;
-- structural receivers (rails, floor) for |k| ≤ ``k_max`` (default: the whole grid);
+- structural receivers (rails, floor) for |k| ≤ ``k_max`` (default: the whole grid; ``"auto"``: beyond it the
+  rails see a rigid floor and the floor points are negligible, both to ``tol``, :func:`structural_k_window`);
 - soil receivers for |k| ≤ K_soil, beyond which the field at the nearest receiver radius r has decayed below
   ``tol`` relative to its peak: K_soil² = k_s,max² + (ln(1/tol)/(r − a))², k_s,max = (ω̃_max + K_soil v)/c_s;
 - the grid point k = ω̃ = 0 (a static 2D load, unbounded in a full space) is set to 0: the wheel/rail forces
@@ -73,6 +74,55 @@ class MovingFrameGreens:
         """H̃ for one soil receiver and source on (6, p_soil, q)."""
         return self.soil[self.soil_receivers.index(label_str(receiver)), :, self.sources.index(label_str(source))]
 
+    def _full_band(self, block: np.ndarray) -> np.ndarray:
+        """Embed (..., n_p, len(q)) into (..., n_p, N) with zeros outside the ω̃ band."""
+        out = np.zeros(block.shape[:-1] + (self.grid.n,), complex)
+        out[..., self.q] = block
+        return out
+
+    def rails_h_tilde(self, rail, fastener) -> np.ndarray:
+        """H̃ between the rails on the whole grid, shape (2, 2, N, N) [m²/N], for ``train.train_forces``.
+
+        Outside the structural k window the rails see a rigid floor (the window was chosen so, module
+        docstring): the beam-on-Kelvin-foundation receptance 1/(EIk⁴ − mω² + k_f + iωc_f) on the diagonal,
+        0 between the rails. Outside the ω̃ band: 0 (the forces are band-limited there).
+        """
+        names = ("rail1", "rail2")
+        for r in names:
+            if r not in self.sources or r not in self.structural_receivers:
+                raise ValueError(f"rails_h_tilde needs {names} among the sources and receivers")
+        g = self.grid
+        out = np.zeros((2, 2, g.n, g.n), complex)
+        P, Q = np.meshgrid(np.arange(g.n), self.q, indexing="ij")
+        w = g.fixed_omega_at(P, Q)
+        k = g.k[P]
+        kelvin = 1.0 / (rail.bending_stiffness * k**4 - rail.mass_per_length * w**2 + fastener.stiffness
+                        + 1j * w * fastener.damping)
+        for i, ri in enumerate(names):
+            for j, rj in enumerate(names):
+                full = kelvin.copy() if i == j else np.zeros_like(kelvin)
+                full[self.p_struct] = self.structural_block(ri, rj)
+                out[i, j][:, self.q] = full
+        return out
+
+    def passby_blocks(self, receivers, component: int | None = None):
+        """Blocks for :func:`train.passby`: per receiver (H̃ for loads on rail 1, rail 2 (2, n_k, N), k_start).
+
+        Structural receivers use the structural window, soil receivers (with ``component`` 0-5 of
+        (u_r, u_θ, u_x, t_r, t_θ, t_x)) the soil window; both windows are contiguous in k.
+        """
+        for rec in receivers:
+            lab = label_str(rec)
+            if lab in self.structural_receivers:
+                block = np.stack([self.structural_block(rec, r) for r in ("rail1", "rail2")])
+                p0 = int(self.p_struct[0])
+            else:
+                if component is None:
+                    raise ValueError("passby_blocks: give component (0-5) for soil receivers")
+                block = np.stack([self.soil_block(rec, r)[component] for r in ("rail1", "rail2")])
+                p0 = int(self.p_soil[0])
+            yield self._full_band(block), p0
+
 
 def soil_k_window(model, speed: float, omega_tilde_max: float, r_min: float, tol: float) -> float:
     """K_soil [rad/m] of the module docstring (fixed point of the stated relation)."""
@@ -88,6 +138,31 @@ def soil_k_window(model, speed: float, omega_tilde_max: float, r_min: float, tol
             break
         K = K_new
     return K_new
+
+
+def structural_k_window(model, speed: float, omega_tilde_max: float, k_nyquist: float, tol: float,
+                        floor_points=(), floor_sources=()) -> float:
+    """Smallest K [rad/m] beyond which, on a probe of ω̃ ∈ {0, ±ω̃_max/2, ±ω̃_max}, the rails' H̃ equals the
+    rigid-floor (Kelvin) receptance and every requested floor point's H̃ (for loads on rail 1 and on each floor
+    source) is negligible, both to ``tol`` × the largest |H̃| along k (so the left-out part of the k-integrals of
+    seed Eqs. 5 and 8 is of that relative order). Returns k_nyquist when no such K exists on the grid."""
+    rail, fast = model.track.rail, model.track.fastener
+    k = np.linspace(0.0, k_nyquist, 257)[1:]
+    K = 0.0
+    recs = ["rail1", "rail2"] + [("floor", y) for y in floor_points]
+    for wt in (0.0, 0.5 * omega_tilde_max, omega_tilde_max, -0.5 * omega_tilde_max, -omega_tilde_max):
+        w = wt + speed * k
+        w = np.where(np.abs(w) < 1e-9, 0.0, w)
+        srcs = ["rail1"] + [("floor", y) for y in floor_sources]
+        r = model.greens(k, w, srcs, recs)
+        kel = 1.0 / (rail.bending_stiffness * k**4 - rail.mass_per_length * w**2 + fast.stiffness + 1j * w * fast.damping)
+        errs = [np.abs(r["rail1", "rail1"] - kel) / np.abs(r["rail1", "rail1"]).max(),
+                np.abs(r["rail2", "rail1"]) / np.abs(r["rail1", "rail1"]).max()]
+        errs += [np.abs(r[("floor", y), s]) / np.abs(r[("floor", y), s]).max() for y in floor_points for s in srcs]
+        bad = np.flatnonzero(np.max(errs, axis=0) > tol)
+        if bad.size:
+            K = max(K, k[min(bad[-1] + 1, k.size - 1)])
+    return K if K < k[-1] else k_nyquist
 
 
 def _half_points(p_idx, q_idx, grid):
@@ -132,8 +207,9 @@ def moving_frame_greens(
         Band limit [rad/s]; default 2π f_max (1 + v/c_s) (seed Eq. 32), capped at the grid's Nyquist.
     f_max : float
         Highest fixed-frame frequency of interest [Hz] (seed: 80 Hz), used for the default band.
-    k_max : float, optional
-        Structural window |k| ≤ k_max [rad/m]; default the whole grid.
+    k_max : float or "auto", optional
+        Structural window |k| ≤ k_max [rad/m]; "auto" chooses it by ``tol`` (:func:`structural_k_window`,
+        rails beyond it: :meth:`MovingFrameGreens.rails_h_tilde`); default (None) the whole grid.
     tol : float
         Relative tolerance of the soil-receiver k window, in (0, 0.1].
     cache_dir : path, optional
@@ -155,7 +231,12 @@ def moving_frame_greens(
     wmax = min(chk.positive("omega_tilde_max", omega_tilde_max, "rad/s"), float(np.max(np.abs(grid.omega))))
     q_idx = np.flatnonzero(np.abs(grid.omega) <= wmax)
     k = grid.k
-    kstr = np.inf if k_max is None else chk.positive("k_max", k_max, "rad/m")
+    floor_pts = [float(r[1]) for r in receivers if not isinstance(r, str) and r[0] == "floor"]
+    if k_max == "auto":
+        floor_src = [float(s_[1]) for s_ in sources if not isinstance(s_, str)]
+        kstr = structural_k_window(model, v, wmax, float(np.max(np.abs(k))), tol, floor_pts, floor_src)
+    else:
+        kstr = np.inf if k_max is None else chk.positive("k_max", k_max, "rad/m")
     p_struct = np.flatnonzero(np.abs(k) <= kstr)
     soil_labels = [r for r in receivers if not isinstance(r, str) and r[0] == "soil"]
     struct_labels = [r for r in receivers if isinstance(r, str) or r[0] != "soil"]
