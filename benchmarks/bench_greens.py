@@ -23,7 +23,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 from pip_tunnel.moving_frame import MovingFrameGrid  # noqa: E402
-from pip_tunnel.moving_greens import _half_points, soil_k_window  # noqa: E402
+from pip_tunnel.moving_greens import _half_points, soil_k_window, structural_k_window  # noqa: E402
 from pip_tunnel.presets import seed_case, seed_case_speed  # noqa: E402
 
 
@@ -59,48 +59,43 @@ def main(argv=None) -> int:
     q = np.flatnonzero(np.abs(grid.omega) <= wmax)
     K_soil = soil_k_window(model, v, wmax, 12.0, 1e-4)
     p_soil = np.flatnonzero(np.abs(grid.k) <= K_soil)
-    p_all = np.arange(grid.n)
     n_soil_pts = _half_points(p_soil, q, grid)[0].size
-    n_struct_pts = _half_points(p_all, q, grid)[0].size
 
     rng = np.random.default_rng(0)
-    results = {}
-    for region, p_idx, recs in (("soil window (all receivers)", p_soil, struct + soil),
-                                ("structural, |k| <= 8 rad/m", np.flatnonzero(np.abs(grid.k) <= 8.0), struct)):
-        pp = rng.choice(p_idx, args.points)
-        qq = rng.choice(q, args.points)
-        k = grid.k[pp]
-        w = grid.fixed_omega_at(pp, qq)
-        keep = w != 0
-        k, w = k[keep], w[keep]
-        model.greens(k[:4], w[:4], src, recs)  # compile / warm
-        t_k = _time(lambda: model.greens(k, w, src, recs)) / k.size
-        # the twin, on a subset and the same per-point mode counts
-        sub = slice(0, min(64, k.size))
-        st = [r for r in recs if isinstance(r, str) or r[0] == "floor"]
-        so = [(float(r[1]), float(r[2])) for r in recs if not isinstance(r, str) and r[0] == "soil"]
-        y_fs = [float(s[1]) for s in src if not isinstance(s, str)]
-        y_fr = [float(r[1]) for r in st if not isinstance(r, str)]
-        n_j = int(model._modes_per_point(k[sub], soil=bool(so)).max())
-        t_t = _time(lambda: naive_double_deck.solve(model, k[sub], w[sub], n_j, model.track.rail_positions,
-                                                     y_fs, y_fr, src, st, so), repeat=1) / k[sub].size
-        t_kk = _time(lambda: model._solve(k[sub], w[sub], n_j, model.track.rail_positions, y_fs, y_fr, src, st, so),
-                     repeat=2) / k[sub].size
-        results[region] = t_k
-        print(f"{region:32s}: greens {t_k * 1e6:8.1f} us/point; assembly kernel {t_kk * 1e6:8.1f} us/point, "
-              f"NumPy twin {t_t * 1e6:8.1f} us/point, ratio {t_t / t_kk:5.1f}x")
-    t_soil = results["soil window (all receivers)"]
-    t_struct = results["structural, |k| <= 8 rad/m"]
-    est = n_soil_pts * t_soil + (n_struct_pts - n_soil_pts) * t_struct
-    n_ch_struct = len(struct) * len(src)
-    n_ch_soil = len(soil) * 6 * len(src)
-    mem = 16 * (n_ch_struct * p_all.size * q.size + n_ch_soil * p_soil.size * q.size)
-    print(f"\nseed grid {args.case}: N = {grid.n}, dk = {grid.dk:.4g} rad/m, band |f~| <= {wmax / 2 / np.pi:.1f} Hz "
+    ys = [float(s_[1]) for s_ in src if not isinstance(s_, str)]
+    k_nyq = float(np.max(np.abs(grid.k)))
+    print(f"seed grid {args.case}: N = {grid.n}, dk = {grid.dk:.4g} rad/m, band |f~| <= {wmax / 2 / np.pi:.1f} Hz "
           f"({q.size} columns), soil k window |k| <= {K_soil:.3g} rad/m ({p_soil.size} rows)")
-    print(f"points to evaluate (half grid by H(-k,-w) = conj H): soil window {n_soil_pts}, structural "
-          f"{n_struct_pts}")
-    print(f"extrapolated wall time on this machine: {est:.0f} s (budget 60 s); stored result "
-          f"{mem / 2**30:.1f} GiB complex128 (budget 4 GB)")
+    for what, sources in (("rail sources (the pass-by)", src[:2]), ("rail + 20 floor sources", src)):
+        floor_src = [float(s_[1]) for s_ in sources if not isinstance(s_, str)]
+        K = structural_k_window(model, v, wmax, k_nyq, 1e-4, ys, floor_src)
+        p_st = np.flatnonzero(np.abs(grid.k) <= K)
+        n_st = max(_half_points(p_st, q, grid)[0].size - n_soil_pts, 0)
+        times = {}
+        for region, p_idx, recs in (("soil", p_soil, struct + soil), ("structural", p_st, struct)):
+            pp = rng.choice(p_idx, args.points)
+            qq = rng.choice(q, args.points)
+            k = grid.k[pp]
+            w = grid.fixed_omega_at(pp, qq)
+            keep = w != 0
+            k, w = k[keep], w[keep]
+            model.greens(k[:4], w[:4], sources, recs)  # compile / warm
+            times[region] = _time(lambda: model.greens(k, w, sources, recs)) / k.size
+            st = [r for r in recs if isinstance(r, str) or r[0] == "floor"]
+            so = [(float(r[1]), float(r[2])) for r in recs if not isinstance(r, str) and r[0] == "soil"]
+            y_fr = [float(r[1]) for r in st if not isinstance(r, str)]
+            sub = slice(0, min(48, k.size))
+            n_j = int(model._modes_per_point(k[sub], soil=bool(so)).max())
+            a = (n_j, model.track.rail_positions, floor_src, y_fr, sources, st, so)
+            t_t = _time(lambda: naive_double_deck.solve(model, k[sub], w[sub], *a), repeat=1)
+            t_kk = _time(lambda: model._solve(k[sub], w[sub], *a))
+            print(f"  {what}, {region} points: greens {times[region] * 1e6:7.1f} us/point; assembly kernel vs "
+                  f"NumPy twin {t_t / t_kk:5.1f}x")
+        est = n_soil_pts * times["soil"] + n_st * times["structural"]
+        mem = 16 * (len(struct) * len(sources) * p_st.size * q.size + len(soil) * 6 * len(sources) * p_soil.size * q.size)
+        print(f"{what}: structural window |k| <= {K:.3g} rad/m ({p_st.size} rows); points (half grid, "
+              f"H(-k,-w) = conj H): {n_soil_pts} soil + {n_st} structural-only; extrapolated wall time "
+              f"{est:.0f} s (budget 60 s); stored {mem / 2**30:.2f} GiB complex128 (budget 4 GB)")
     return 0
 
 

@@ -73,3 +73,27 @@ def test_bad_input():
         moving_frame_greens(MODEL, MovingFrameGrid(16, 0.01, 400.0))
     with pytest.raises(ValueError, match="tol"):
         moving_frame_greens(MODEL, GRID, tol=0.5)
+
+
+@pytest.mark.validation
+def test_structural_window_with_kelvin_tail_against_untruncated():
+    """The automatic structural k window (tol = 1e-4) with the rigid-floor (Kelvin) rail receptance beyond it
+    (MovingFrameGreens.rails_h_tilde) against the untruncated H̃ on the same grid: the axle-to-axle rail
+    receptances of seed Eq. 5 (train.forces.axle_rail_receptance) agree to ≤ 1e-3 of their largest value."""
+    from train.forces import axle_rail_receptance
+    from train.vehicle import Train
+
+    grid = MovingFrameGrid(128, 1.0 / 24.0, 25.0)  # Δk = 0.047 rad/m, |k| to 3.0 rad/m
+    axles = np.asarray(Train.preset("seed003").axle_positions)
+    mg = moving_frame_greens(MODEL, grid, ["rail1", "rail2"], ["rail1", "rail2"], k_max="auto", tol=1e-4)
+    assert mg.p_struct.size < grid.n
+    h_auto = mg.rails_h_tilde(MODEL.track.rail, MODEL.track.fastener)
+    full = moving_frame_greens(MODEL, grid, ["rail1", "rail2"], ["rail1", "rail2"], omega_tilde_max=mg.meta["omega_tilde_max"])
+    h_full = full.rails_h_tilde(MODEL.track.rail, MODEL.track.fastener)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # window-decay warning of the short test grid
+        a = axle_rail_receptance(h_auto, grid.k, axles)
+        b = axle_rail_receptance(h_full, grid.k, axles)
+    assert np.abs(a - b).max() <= 1e-3 * np.abs(b).max()
