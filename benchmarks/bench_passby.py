@@ -1,6 +1,7 @@
 """Benchmark of the pass-by stage: anti-diagonal numba kernel vs its NumPy twin and vs the seed's 2D IFFT.
 
-Run: python benchmarks/bench_passby.py [n_receivers]. Prints wall times and ratios (2 shared cores: noisy).
+Run: python benchmarks/bench_passby.py [n_receivers] (default 148: the seed case's 2 rails, 20 floor points and
+21 soil receivers × 6 components). Prints wall times and ratios (2 shared cores: noisy).
 Budget (DESIGN.md §5): forces + pass-by at ~60 receivers x 6 components from precomputed Green's functions
 <= 10 s on the seed grid (N = 2048).
 """
@@ -33,7 +34,7 @@ def best(f, repeat=3):
     return min(t)
 
 
-def main(n_receivers: int = 360) -> None:
+def main(n_receivers: int = 148) -> None:
     grid = MovingFrameGrid.seed(25.0)
     n = grid.n
     train = Train.preset("seed003")
@@ -69,7 +70,9 @@ def main(n_receivers: int = 360) -> None:
         for _ in range(n_receivers):
             yield (sub, p0)
 
-    for n_p, what in ((n, "full k"), (n // 4 + 1, "k window |k| <= k_max/4")):
+    # the seed case's windows from pip_tunnel.moving_frame_greens (H25, tol 1e-4): structural |k| <= 2.0 rad/m
+    # (137 of 2048 rows), soil |k| <= 2.38 rad/m (161 rows)
+    for n_p, what in ((n, "full k"), (n // 4 + 1, "k window |k| <= k_max/4"), (161, "seed-case window (161 rows)")):
         t0 = time.perf_counter()
         forces = train_forces(grid, h_rails, train, e, **kw)
         passby(gen(n_p), forces, x, grid)
@@ -78,4 +81,4 @@ def main(n_receivers: int = 360) -> None:
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 360)
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 148)
