@@ -73,6 +73,18 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--fresh", action="store_true", help="ignore the cache and recompute everything")
     run.add_argument("--soil", choices=("hard", "soft"), default="hard",
                      help="soil of seed 003 Table 1 (default: hard)")
+    pb = sub.add_parser(
+        "passby",
+        help="train pass-by over a seed-003 case on the 2.5D double-deck model (seed Figs. 8-10, 16, 17)",
+        description="Moving-frame Green's functions of the double-deck model, FRA rail profiles, wheel/rail "
+        "forces of the seed's two-car train and the pass-by at x = 0 of rail 1, the floor at y = 3.55 m and the "
+        "soil receiver s10 (r = 12 m, theta = pi/2). Green's functions are cached in OUT/cache.",
+    )
+    pb.add_argument("--case", choices=("H20", "H25", "S20", "S25"), default="H25", help="seed case (default H25)")
+    pb.add_argument("--out", default="tunnelvib_out", metavar="DIR", help="output directory (default: tunnelvib_out/)")
+    pb.add_argument("--quick", action="store_true", help="N = 1024, dt = 1/120 s, 40 Hz band (seconds)")
+    pb.add_argument("--seed", type=int, default=1, help="seed of the rail profiles (default 1)")
+    pb.add_argument("--fresh", action="store_true", help="ignore the cache and recompute everything")
     sub.add_parser("info", help="print the built-in parameters with units and the conventions",
                    description="Print the built-in parameters with units and the conventions of DESIGN.md §2.")
     return p
@@ -84,6 +96,13 @@ def _cmd_run(args) -> int:
     cfg = PointLoadConfig.quick(soil=args.soil) if args.quick else PointLoadConfig(soil=args.soil)
     res = pip_point_load(cfg, args.out, fresh=args.fresh)
     print(res.summary)
+    return 0
+
+
+def _cmd_passby(args) -> int:
+    from optim.passby_job import PassbyConfig, seed_passby
+
+    print(seed_passby(PassbyConfig(case=args.case, quick=args.quick, seed=args.seed), args.out, fresh=args.fresh))
     return 0
 
 
@@ -110,7 +129,7 @@ def _cmd_info(args) -> int:
     return 0
 
 
-_COMMANDS = {"run": _cmd_run, "info": _cmd_info}
+_COMMANDS = {"run": _cmd_run, "passby": _cmd_passby, "info": _cmd_info}
 
 
 def main(argv: list[str] | None = None) -> int:

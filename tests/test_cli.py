@@ -264,3 +264,20 @@ def test_adaptive_gauss_resolves_a_sharp_peak():
     assert abs(I[0] - exact) < 1e-9 * exact
     assert abs(I[1] - b) < 1e-12 * b
     assert n < 20000
+
+
+@pytest.mark.filterwarnings("ignore:rail receptance at half the moving-frame window")
+def test_passby_quick(tmp_path, capsys):
+    """``tunnelvib passby --quick`` writes the seed's Figs. 8, 9, 10, 16, 17 and an npz with units (no pickle);
+    a bad case name exits 2."""
+    assert main(["passby", "--quick", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "RMS velocity during the passage" in out
+    for name in ("fig08_rail_velocity", "fig09_soil_velocity", "fig10_soil_spectrum", "fig16_contact_forces",
+                 "fig17_rail_third_octaves"):
+        assert (tmp_path / f"{name}_H25.png").stat().st_size > 1000
+    with np.load(tmp_path / "passby_H25.npz", allow_pickle=False) as z:
+        assert "m/s" in str(z["_units"]) and z["structural_velocity"].shape[-1] == 1024
+    with pytest.raises(SystemExit) as e:
+        main(["passby", "--case", "X99"])
+    assert e.value.code == 2

@@ -18,19 +18,16 @@ import time
 import warnings
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from pip_tunnel.moving_frame import MovingFrameGrid  # noqa: E402
 from pip_tunnel.presets import seed_case, seed_case_speed  # noqa: E402
-from train import Train, plot_contact_forces, plot_third_octave, third_octave_velocity_levels  # noqa: E402
+from train import Train  # noqa: E402
 from train.case import run_passby  # noqa: E402
+from train.case_plots import passby_figures, passby_summary  # noqa: E402
 
 SOIL = ("soil", 12.0, np.pi / 2)
 
@@ -69,50 +66,10 @@ def main(argv=None) -> int:
               f"structural |k| ≤ {case.greens.meta['k_max']:.3g} rad/m")
         for n in notes:
             print(f"  warning: {n}")
-    fig8, ax8 = plt.subplots(len(cases), 1, figsize=(8, 2.6 * len(cases)), squeeze=False)
-    fig9, ax9 = plt.subplots(len(cases), 1, figsize=(8, 2.6 * len(cases)), squeeze=False)
-    fig10, ax10 = plt.subplots(figsize=(8, 4))
-    fig16, ax16 = plt.subplots(len(cases), 1, figsize=(8, 2.6 * len(cases)), squeeze=False)
-    levels, labels = [], []
-    print("\nseed 003 statement                                  | ours")
-    for i, (name, case) in enumerate(cases.items()):
-        v = case.grid.speed
-        tn = -np.asarray(train.axle_positions) / v
-        rail = case.structural
-        ax8[i, 0].plot(rail.t, rail.velocity[0], lw=0.6)
-        ax8[i, 0].plot(tn, np.zeros_like(tn), "rv", ms=4, label="axle passages")
-        ax8[i, 0].set(xlabel="time t [s]", ylabel="rail 1 velocity [m/s]", title=f"{name}: v = {v:g} m/s")
-        ax8[i, 0].legend(fontsize="small")
-        soil = case.soil["u_r"]
-        ax9[i, 0].plot(soil.t, soil.velocity[0], lw=0.6)
-        ax9[i, 0].set(xlabel="time t [s]", ylabel="soil radial velocity [m/s]",
-                      title=f"{name}: r = 12 m, θ = π/2 (s10)")
-        f = soil.frequency
-        sel = (f > 0) & (f <= 80)
-        ax10.plot(f[sel], np.abs(soil.velocity_spectrum[0, sel]), lw=0.7, label=name)
-        plot_contact_forces(case.forces, case.grid, rail=0, axles=(0, 7), ax=ax16[i, 0])
-        ax16[i, 0].set_title(f"{name}: v = {v:g} m/s")
-        bands, lv = third_octave_velocity_levels(rail, 1.0, 80.0 if not args.quick else 40.0)
-        levels.append(lv[0])
-        labels.append(name)
-        sel_t = (rail.t > -0.1) & (rail.t < tn.max() + 0.1)
-        peak_f = f[sel][np.argmax(np.abs(soil.velocity_spectrum[0, sel]))]
-        print(f"{name}: rail RMS velocity during passage                | {np.sqrt(np.mean(rail.velocity[0, sel_t]**2)):.3g} m/s")
-        print(f"{name}: soil s10 spectrum: narrow dominant band (Fig. 10)   | peak at {peak_f:.1f} Hz")
-    ax10.set(xlabel="frequency f [Hz]", ylabel="|soil radial velocity spectrum| [m s$^{-1}$ Hz$^{-1}$]",
-             title="s10 (r = 12 m, θ = π/2)")
-    ax10.legend()
-    fig17 = plot_third_octave(bands, np.array(levels), labels=labels)
-    fig17.axes[0].set_title("rail 1 vertical velocity, one-third octaves")
-    for fig, nm in ((fig8, "fig08_rail_velocity"), (fig9, "fig09_soil_velocity"), (fig10, "fig10_soil_spectrum"),
-                    (fig16, "fig16_contact_forces"), (fig17, "fig17_rail_third_octaves")):
-        fig.tight_layout()
-        fig.savefig(args.out / f"{nm}.png", dpi=110)
-    if {"H20", "H25"} <= set(cases):
-        r20 = np.sqrt(np.mean(cases["H20"].structural.velocity[0] ** 2))
-        r25 = np.sqrt(np.mean(cases["H25"].structural.velocity[0] ** 2))
-        print(f"'rail velocity grows with speed' (Fig. 8)            | RMS H25/H20 = {r25 / r20:.2f} "
-              "(one seed; tests/test_case.py averages seeds)")
+    fmax = 40.0 if args.quick else 80.0
+    for name, fig in passby_figures(cases, train.axle_positions, soil=SOIL, f_max=fmax).items():
+        fig.savefig(args.out / f"{name}.png", dpi=110)
+    print("\n" + "\n".join(passby_summary(cases, train.axle_positions, soil=SOIL, f_max=fmax)))
     print(f"figures in {args.out}")
     return 0
 
