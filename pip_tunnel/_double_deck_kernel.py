@@ -21,7 +21,7 @@ from .config import NJIT
 @numba.njit(parallel=True, **NJIT)
 def assemble_kernel(k, w_kin, zr, kfd, E, H, n_j, a, trig, tails, R, rigid, nu, rho, hf, b, y_l, y_o,
                     src_kind, rec_kind, field, n_s_modes, soil_r, soil_cos, soil_sin, th_e,
-                    structural, soil, status):
+                    structural, soil, soil_lines, fline, status):
     """Solve P points.
 
     Parameters (shapes; P points, M modes, nL loads = 2 rails + floor sources, nO = 2 rails + floor
@@ -40,6 +40,9 @@ def assemble_kernel(k, w_kin, zr, kfd, E, H, n_j, a, trig, tails, R, rigid, nu, 
     soil_r : (nQ,) int radius index; soil_cos, soil_sin : (nQ, Ms) cos(nθ_q), sin(nθ_q)
     th_e : (2,) float junction angles (for the modal loads of the line loads)
     structural : (P, nR, nS) complex out [m²/N]; soil : (P, nQ, 6, nS) complex out; status : (P,) int out
+    soil_lines, fline : (P, nQ, 6, 8), (P, 8, nS) complex out, or shape (0, ...) to skip: the soil field per unit
+        junction line load and the line loads per source (soil = soil_lines @ fline), a factorisation that is
+        8/nS the size of ``soil`` (used by :func:`pip_tunnel.moving_frame_greens`); ``soil`` may then be (0, ...)
     """
     P = k.shape[0]
     Rc = R.astype(np.complex128)
@@ -208,6 +211,8 @@ def assemble_kernel(k, w_kin, zr, kfd, E, H, n_j, a, trig, tails, R, rigid, nu, 
         # soil: line loads per source, then per unit line load l the receivers' field
         Fl = np.empty((8, nS), np.complex128)
         matmul(Fsh, ptot, Fl)
+        if fline.shape[0] > 0:
+            fline[p] = Fl
         Y = np.zeros((nQ, 6, 8), np.complex128)
         Q = np.empty((2, 3, 8), np.complex128)
         U = np.empty((2, 3, 8), np.complex128)
@@ -250,5 +255,8 @@ def assemble_kernel(k, w_kin, zr, kfd, E, H, n_j, a, trig, tails, R, rigid, nu, 
                                     continue
                                 g = soil_cos[q, n] if use_cos else soil_sin[q, n]
                                 Y[q, row, l] += acc * g
-        for q in range(nQ):
-            matmul(Y[q], Fl, soil[p, q])
+        if soil_lines.shape[0] > 0:
+            soil_lines[p] = Y
+        if soil.shape[0] > 0:
+            for q in range(nQ):
+                matmul(Y[q], Fl, soil[p, q])

@@ -150,6 +150,23 @@ class DoubleDeckTunnel:
         n = JUNCTION_MODES_MIN + np.ceil(per * np.abs(k) * self.radius)
         return np.minimum(N_MODES_MAX, 8 * np.ceil(n / 8)).astype(np.int64)
 
+    def _labels(self, sources, receivers, where):
+        """Parse and validate source and receiver labels (positions on the floor, receivers outside the shell)."""
+        src = _parse(sources, ("rail1", "rail2", "floor"), f"DoubleDeckTunnel.{where} sources")
+        rec = _parse(receivers, ("rail1", "rail2", "floor", "soil"), f"DoubleDeckTunnel.{where} receivers")
+        half = 0.5 * self.floor.width
+        for lab in src + rec:
+            if not isinstance(lab, str) and lab[0] == "floor":
+                y = chk.finite("floor y", lab[1])
+                if abs(y) > half:
+                    raise ValueError(f"floor position y = {y} m is off the floor (|y| <= {half} m)")
+            if not isinstance(lab, str) and lab[0] == "soil":
+                r = chk.finite("soil r", lab[1])
+                chk.finite("soil theta", lab[2])
+                if r < self.radius:
+                    raise ValueError(f"soil receiver r = {r} m is inside the tunnel (r >= a = {self.radius} m)")
+        return src, rec
+
     # ---- public ----------------------------------------------------------------------------------
     def greens(self, k, omega, sources=("rail1", "rail2"), receivers=("rail1", "rail2")) -> GreensResult:
         """2.5D Green's functions for unit vertical point loads (down) at ``sources``.
@@ -172,19 +189,7 @@ class DoubleDeckTunnel:
             ``result[receiver, source]``: vertical displacement [m²/N] at rails/floor points; for soil
             receivers (u_r, u_θ, u_x [m²/N], t_r, t_θ, t_x [1/m]) with t = σ·e_r, trailing axis 6.
         """
-        src = _parse(sources, ("rail1", "rail2", "floor"), "DoubleDeckTunnel.greens sources")
-        rec = _parse(receivers, ("rail1", "rail2", "floor", "soil"), "DoubleDeckTunnel.greens receivers")
-        half = 0.5 * self.floor.width
-        for lab in src + rec:
-            if not isinstance(lab, str) and lab[0] == "floor":
-                y = chk.finite("floor y", lab[1])
-                if abs(y) > half:
-                    raise ValueError(f"floor position y = {y} m is off the floor (|y| <= {half} m)")
-            if not isinstance(lab, str) and lab[0] == "soil":
-                r = chk.finite("soil r", lab[1])
-                chk.finite("soil theta", lab[2])
-                if r < self.radius:
-                    raise ValueError(f"soil receiver r = {r} m is inside the tunnel (r >= a = {self.radius} m)")
+        src, rec = self._labels(sources, receivers, "greens")
         k = chk.finite_array("DoubleDeckTunnel.greens k", k)
         omega = chk.finite_array("DoubleDeckTunnel.greens omega", omega)
         kb, wb = np.broadcast_arrays(k, omega)
@@ -193,28 +198,62 @@ class DoubleDeckTunnel:
         shape = kb.shape
         kf, wf = kb.ravel().astype(float), wb.ravel().astype(float)
 
-        rails = self.track.rail_positions
-        y_fs = [float(l[1]) for l in src if not isinstance(l, str)]
-        y_fr = [float(l[1]) for l in rec if not isinstance(l, str) and l[0] == "floor"]
         soil_rec = [(float(l[1]), float(l[2])) for l in rec if not isinstance(l, str) and l[0] == "soil"]
         struct_rec = [l for l in rec if isinstance(l, str) or l[0] == "floor"]
-        n_s = len(src)
-        structural = np.empty((len(struct_rec), n_s, kf.size), complex)
-        soil = np.empty((len(soil_rec), 6, n_s, kf.size), complex)
+        structural, soil = self._evaluate_flat(kf, wf, src, struct_rec, soil_rec, factored=False)
+        return GreensResult(
+            kb.copy(), wb.copy(), tuple(label_str(s) for s in src), tuple(label_str(r) for r in rec),
+            structural.reshape(structural.shape[:2] + shape), soil.reshape(soil.shape[:3] + shape),
+            {"model": repr(self), "junction": self.floor.junction},
+        )
+
+    def _evaluate_flat(self, kf, wf, src, struct_rec, soil_rec, *, factored=False):
+        """Validated flat points → (structural (nR, nS, P), soil (nQ, 6, nS, P)) or, ``factored``, soil as
+        (per unit junction line load (nQ, 6, 8, P), line loads per source (8, nS, P)) (see :meth:`_solve`)."""
+        rails = self.track.rail_positions
+        y_fs = [float(l[1]) for l in src if not isinstance(l, str)]
+        y_fr = [float(l[1]) for l in struct_rec if not isinstance(l, str)]
+        n_s, nq, P = len(src), len(soil_rec), kf.size
+        # points first while filling (contiguous rows); the returned arrays are views with points last
+        structural = np.empty((P, len(struct_rec), n_s), complex)
+        if factored:
+            soil = (np.empty((P, nq, 6, 8), complex), np.empty((P, 8, n_s), complex))
+        else:
+            soil = np.empty((P, nq, 6, n_s), complex)
         # the junction mode count depends on each point's |k| only (not on how points are grouped)
         n_pt = self._modes_per_point(kf, soil=bool(soil_rec))
         for n_j in np.unique(n_pt):
             idx = np.flatnonzero(n_pt == n_j)
             for s0 in range(0, idx.size, CHUNK):
                 sel = idx[s0:s0 + CHUNK]
-                st, so = self._solve(kf[sel], wf[sel], int(n_j), rails, y_fs, y_fr, src, struct_rec, soil_rec)
-                structural[..., sel] = st
-                soil[..., sel] = so
-        return GreensResult(
-            kb.copy(), wb.copy(), tuple(label_str(s) for s in src), tuple(label_str(r) for r in rec),
-            structural.reshape(structural.shape[:2] + shape), soil.reshape(soil.shape[:3] + shape),
-            {"model": repr(self), "junction": self.floor.junction},
-        )
+                st, so = self._solve(kf[sel], wf[sel], int(n_j), rails, y_fs, y_fr, src, struct_rec, soil_rec,
+                                     factored=factored, points_first=True)
+                structural[sel] = st
+                if factored:
+                    soil[0][sel], soil[1][sel] = so
+                else:
+                    soil[sel] = so
+        last = lambda a: np.moveaxis(a, 0, -1)  # noqa: E731
+        return last(structural), ((last(soil[0]), last(soil[1])) if factored else last(soil))
+
+    def evaluate(self, k, omega, sources=("rail1", "rail2"), receivers=("rail1", "rail2"), *, factored=False):
+        """Flat arrays of Green's functions without the GreensResult wrapper (for grid evaluations).
+
+        Parameters as :meth:`greens` with 1-D ``k`` and ``omega`` of equal length P. Returns
+        (structural (nR, nS, P), soil) with soil (nQ, 6, nS, P), or with ``factored`` the pair (soil per unit
+        junction line load (nQ, 6, 8, P), junction line loads per source (8, nS, P)): soil = Σ_l of their product,
+        8/nS of the storage. Receivers keep their order within each group (structural, soil).
+        """
+        src, rec = self._labels(sources, receivers, "evaluate")
+        kf = chk.finite_array("DoubleDeckTunnel.evaluate k", k).ravel()
+        wf = chk.finite_array("DoubleDeckTunnel.evaluate omega", omega).ravel()
+        if kf.shape != wf.shape:
+            raise ValueError(f"evaluate: k and omega must have the same length, got {kf.size} and {wf.size}")
+        if np.any((kf == 0) & (wf == 0)):
+            raise ValueError("DoubleDeckTunnel.evaluate: k = 0 with omega = 0 is singular (static 2D load); exclude it")
+        soil_rec = [(float(l[1]), float(l[2])) for l in rec if not isinstance(l, str) and l[0] == "soil"]
+        struct_rec = [l for l in rec if isinstance(l, str) or l[0] == "floor"]
+        return self._evaluate_flat(kf.astype(float), wf.astype(float), src, struct_rec, soil_rec, factored=factored)
 
     # ---- the per-chunk solve -----------------------------------------------------------------------
     def mode_tables(self, kk, ww, n_max, radii=(), n_soil=0):
@@ -252,8 +291,11 @@ class DoubleDeckTunnel:
                 F[i, ~dyn] = cavity_field(self.soil, a, ns, ks, 0.0, r)
         return H, F
 
-    def _solve(self, kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec):
-        """Solve P flat points with n_j junction modes by the numba kernel (NumPy twin: tests/naive_double_deck.py)."""
+    def _solve(self, kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec, factored=False, points_first=False):
+        """Solve P flat points with n_j junction modes by the numba kernel (NumPy twin: tests/naive_double_deck.py).
+
+        Returns (structural (nR, nS, P), soil (nQ, 6, nS, P)), or with ``factored`` (structural, (soil per unit
+        junction line load (nQ, 6, 8, P), line loads per source (8, nS, P))), soil = Σ_l lines × loads."""
         P = kk.size
         a = self.radius
         pip = self.pip
@@ -286,14 +328,26 @@ class DoubleDeckTunnel:
         soil_cos = np.cos(np.outer(thq, nn))
         soil_sin = np.sin(np.outer(thq, nn))
         structural = np.empty((P, len(struct_rec), n_s), complex)
-        soil = np.empty((P, len(soil_rec), 6, n_s), complex)
+        nq = len(soil_rec)
+        if factored:
+            soil = np.empty((0, nq, 6, n_s), complex)
+            soil_lines = np.empty((P, nq, 6, 8), complex)
+            fline = np.empty((P, 8, n_s), complex)
+        else:
+            soil = np.empty((P, nq, 6, n_s), complex)
+            soil_lines = np.empty((0, nq, 6, 8), complex)
+            fline = np.empty((0, 8, n_s), complex)
         status = np.zeros(P, np.int64)
         assemble_kernel(kk, ww, zr, kfd, E, H, n_j, a, trig, tails, R, fl.junction == "rigid", fl.poisson,
                         fl.density, fl.thickness, fl.width, y_l, y_o, src_kind, rec_kind, F, n_soil, soil_r,
-                        soil_cos, soil_sin, th, structural, soil, status)
+                        soil_cos, soil_sin, th, structural, soil, soil_lines, fline, status)
         if np.any(status):
             raise FloatingPointError(
                 f"DoubleDeckTunnel: singular system at {np.count_nonzero(status)} (k, omega) points "
                 f"(codes {sorted(set(status[status != 0].tolist()))}: 1 floor, 2 junction, 3 pinned edge, 4 rails)"
             )
+        if points_first:
+            return structural, ((soil_lines, fline) if factored else soil)
+        if factored:
+            return np.moveaxis(structural, 0, -1), (np.moveaxis(soil_lines, 0, -1), np.moveaxis(fline, 0, -1))
         return np.moveaxis(structural, 0, -1), np.moveaxis(soil, 0, -1)

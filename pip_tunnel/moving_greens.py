@@ -12,10 +12,16 @@ the untruncated result):
 - soil receivers for |k| ≤ K_soil, beyond which the field at the nearest receiver radius r has decayed below
   ``tol`` relative to its peak: K_soil² = k_s,max² + (ln(1/tol)/(r − a))², k_s,max = (ω̃_max + K_soil v)/c_s;
 - the grid point k = ω̃ = 0 (a static 2D load, unbounded in a full space) is set to 0: the wheel/rail forces
-  vanish there (unevenness profiles have no zero-wavenumber content).
+  vanish there (unevenness profiles have no zero-wavenumber content);
+- quasi-static rows: beyond |k| = :func:`~pip_tunnel._moving_windows.quasi_static_k` the soil is evanescent and
+  the rail and floor resonances of that k lie far above the row's fixed-frame range (0, ω̃_max + |k|v], so H̄
+  is analytic there and a row is stored as its values at 12 Chebyshev nodes in ω (plus ω = 0) instead of
+  ~N values; negative ω come from the mirror row (−k), by conjugate symmetry;
+- soil receivers are stored factorised: the field per unit junction line load (8) and the line loads per
+  source, 8/n_src of the storage of the per-source field.
 
-Results are stored as ``complex128`` on the evaluated windows; a disk cache (``cache_dir``) keeps every finished
-chunk, so an interrupted evaluation resumes where it stopped.
+Results are stored as ``dtype`` (complex128 or complex64) on the evaluated windows; a disk cache
+(``cache_dir``) keeps every finished chunk, so an interrupted evaluation resumes where it stopped.
 """
 from __future__ import annotations
 
@@ -29,11 +35,20 @@ from pathlib import Path
 import numpy as np
 
 from . import _checks as chk
+from ._moving_windows import (  # noqa: F401  (re-exported)
+    QS_NODES,
+    barycentric,
+    chebyshev_nodes,
+    half_points,
+    quasi_static_k,
+    soil_k_window,
+    structural_k_window,
+)
 from .greens import label_str
 from .moving_frame import MovingFrameGrid
 
 #: flat (k, ω) points per cached chunk
-CHUNK_POINTS = 16384
+CHUNK_POINTS = 8192
 
 
 @dataclass(frozen=True)
@@ -48,11 +63,21 @@ class MovingFrameGreens:
     q : ndarray(int)
         Indices into ``grid.omega`` of the evaluated ω̃ band.
     p_struct, p_soil : ndarray(int)
-        Indices into ``grid.k`` of the structural and soil windows.
-    structural : ndarray(complex), shape (n_struct, n_src, len(p_struct), len(q))
+        Indices into ``grid.k`` of the structural and soil windows (contiguous).
+    p_direct : ndarray(int)
+        Structural rows evaluated point by point; the other rows of ``p_struct`` (``p_interp``) are quasi-static
+        and stored as Chebyshev node values in ω (:func:`pip_tunnel._moving_windows.quasi_static_k`).
+    slots : ndarray(int), shape (n_struct, n_src)
+        Storage slot of each (receiver, source) pair: reciprocal pairs (a ← b and b ← a, both rails or floor
+        points, vertical load and response: H_ab(k, ω) = H_ba(k, ω), tests/test_double_deck.py) share one slot.
+    direct : ndarray, shape (n_slots, len(p_direct), len(q))
         Vertical displacement (down) per unit vertical point load (down) [m²/N].
-    soil : ndarray(complex), shape (n_soil, 6, n_src, len(p_soil), len(q))
-        (u_r, u_θ, u_x) [m²/N] and t = σ·e_r [1/m] at soil receivers.
+    interp_W, interp_nodes, interp_static : ndarray
+        Per interpolated row: ω range W [rad/s] (n_pi,), node values (n_slots, n_pi, QS_NODES), value at
+        ω = 0 (n_slots, n_pi).
+    soil_lines, soil_loads : ndarray, shapes (n_soil, 6, 8, len(p_soil), len(q)) and (8, n_src, len(p_soil), len(q))
+        The soil field per unit junction line load and the junction line loads per source: soil = Σ_l
+        lines × loads, (u_r, u_θ, u_x) [m²/N] and t = σ·e_r [1/m].
     """
 
     grid: MovingFrameGrid
@@ -62,17 +87,51 @@ class MovingFrameGreens:
     q: np.ndarray
     p_struct: np.ndarray
     p_soil: np.ndarray
-    structural: np.ndarray
-    soil: np.ndarray
+    p_direct: np.ndarray
+    slots: np.ndarray
+    direct: np.ndarray
+    p_interp: np.ndarray
+    interp_W: np.ndarray
+    interp_nodes: np.ndarray
+    interp_static: np.ndarray
+    soil_lines: np.ndarray
+    soil_loads: np.ndarray
     meta: dict = field(default_factory=dict)
 
     def structural_block(self, receiver, source) -> np.ndarray:
-        """H̃ for one structural receiver and source on (p_struct, q) [m²/N]."""
-        return self.structural[self.structural_receivers.index(label_str(receiver)), self.sources.index(label_str(source))]
+        """H̃ for one structural receiver and source on (p_struct, q) [m²/N] (interpolated rows filled in)."""
+        slot = self.slots[self.structural_receivers.index(label_str(receiver)), self.sources.index(label_str(source))]
+        g = self.grid
+        out = np.zeros((self.p_struct.size, self.q.size), complex)
+        pos = {int(p): n for n, p in enumerate(self.p_struct)}
+        out[[pos[int(p)] for p in self.p_direct]] = self.direct[slot]
+        if self.p_interp.size:
+            row_of = {int(g.j[p]): n for n, p in enumerate(self.p_interp)}
+            nodes = chebyshev_nodes(self.interp_W, QS_NODES)
+            for n, p in enumerate(self.p_interp):
+                m = g.j[p] + g.j[self.q]
+                w = g.domega * m.astype(float)
+                row = np.empty(self.q.size, complex)
+                pos_w, neg_w = m > 0, m < 0
+                row[m == 0] = self.interp_static[slot, n]
+                if pos_w.any():
+                    row[pos_w] = barycentric(nodes[n], self.interp_nodes[slot, n], w[pos_w])
+                if neg_w.any():
+                    r = row_of[-int(g.j[p])]
+                    row[neg_w] = np.conj(barycentric(nodes[r], self.interp_nodes[slot, r], -w[neg_w]))
+                out[pos[int(p)]] = row
+        return out
+
+    @property
+    def structural(self) -> np.ndarray:
+        """All structural blocks, shape (n_struct, n_src, len(p_struct), len(q)) (assembled on demand)."""
+        return np.array([[self.structural_block(r, s) for s in self.sources] for r in self.structural_receivers])
 
     def soil_block(self, receiver, source) -> np.ndarray:
         """H̃ for one soil receiver and source on (6, p_soil, q)."""
-        return self.soil[self.soil_receivers.index(label_str(receiver)), :, self.sources.index(label_str(source))]
+        i = self.soil_receivers.index(label_str(receiver))
+        j = self.sources.index(label_str(source))
+        return np.einsum("clpq,lpq->cpq", self.soil_lines[i], self.soil_loads[:, j])
 
     def _full_band(self, block: np.ndarray) -> np.ndarray:
         """Embed (..., n_p, len(q)) into (..., n_p, N) with zeros outside the ω̃ band."""
@@ -124,56 +183,43 @@ class MovingFrameGreens:
             yield self._full_band(block), p0
 
 
-def soil_k_window(model, speed: float, omega_tilde_max: float, r_min: float, tol: float) -> float:
-    """K_soil [rad/m] of the module docstring (fixed point of the stated relation)."""
-    depth = r_min - model.radius
-    if depth <= 0:
-        return math.inf
-    decay = math.log(1.0 / tol) / depth
-    K = 0.0
-    for _ in range(50):
-        ks = (omega_tilde_max + K * speed) / model.soil.s_speed
-        K_new = math.sqrt(ks * ks + decay * decay)
-        if abs(K_new - K) < 1e-12 * K_new:
-            break
-        K = K_new
-    return K_new
+def _reciprocal_slots(receivers, sources):
+    """Slot per (receiver, source): pairs a ← b and b ← a (both labels among receivers and sources) share one.
+
+    Returns (slots (n_rec, n_src) int, first) with first[s] = the (receiver, source) indices stored in slot s.
+    """
+    slots = np.empty((len(receivers), len(sources)), int)
+    key_slot, first = {}, []
+    for i, r in enumerate(receivers):
+        for j, s_ in enumerate(sources):
+            key = tuple(sorted((r, s_))) if (r in sources and s_ in receivers) else (r, s_)
+            if key not in key_slot:
+                key_slot[key] = len(first)
+                first.append((i, j))
+            slots[i, j] = key_slot[key]
+    return slots, first
 
 
-def structural_k_window(model, speed: float, omega_tilde_max: float, k_nyquist: float, tol: float,
-                        floor_points=(), floor_sources=()) -> float:
-    """Smallest K [rad/m] beyond which, on a probe of ω̃ ∈ {0, ±ω̃_max/2, ±ω̃_max}, the rails' H̃ equals the
-    rigid-floor (Kelvin) receptance and every requested floor point's H̃ (for loads on rail 1 and on each floor
-    source) is negligible, both to ``tol`` × the largest |H̃| along k (so the left-out part of the k-integrals of
-    seed Eqs. 5 and 8 is of that relative order). Returns k_nyquist when no such K exists on the grid."""
-    rail, fast = model.track.rail, model.track.fastener
-    k = np.linspace(0.0, k_nyquist, 257)[1:]
-    K = 0.0
-    recs = ["rail1", "rail2"] + [("floor", y) for y in floor_points]
-    for wt in (0.0, 0.5 * omega_tilde_max, omega_tilde_max, -0.5 * omega_tilde_max, -omega_tilde_max):
-        w = wt + speed * k
-        w = np.where(np.abs(w) < 1e-9, 0.0, w)
-        srcs = ["rail1"] + [("floor", y) for y in floor_sources]
-        r = model.greens(k, w, srcs, recs)
-        kel = 1.0 / (rail.bending_stiffness * k**4 - rail.mass_per_length * w**2 + fast.stiffness + 1j * w * fast.damping)
-        errs = [np.abs(r["rail1", "rail1"] - kel) / np.abs(r["rail1", "rail1"]).max(),
-                np.abs(r["rail2", "rail1"]) / np.abs(r["rail1", "rail1"]).max()]
-        errs += [np.abs(r[("floor", y), s]) / np.abs(r[("floor", y), s]).max() for y in floor_points for s in srcs]
-        bad = np.flatnonzero(np.max(errs, axis=0) > tol)
-        if bad.size:
-            K = max(K, k[min(bad[-1] + 1, k.size - 1)])
-    return K if K < k[-1] else k_nyquist
+def _mirror_rows(arrays, rows, q_idx, computed, j):
+    """Fill the points not computed from H̃(−k, −ω̃) = conj H̃(k, ω̃), one row at a time (small temporaries).
 
-
-def _half_points(p_idx, q_idx, grid):
-    """Flat (p, q) index pairs to evaluate: ω̃ ≥ 0 (and ω̃ = 0 with j_p ≥ 0), plus those whose mirror is off-grid."""
-    j = grid.j
-    P, Q = np.meshgrid(p_idx, q_idx, indexing="ij")
-    jp, jq = j[P], j[Q]
-    mirror_in = (-jp >= j[0]) & (-jp <= j[-1]) & np.isin(-jq, j[q_idx]) & np.isin(-jp, j[p_idx])
-    keep = (jq > 0) | ((jq == 0) & (jp >= 0)) | ~mirror_in
-    keep &= ~((jp == 0) & (jq == 0))
-    return P[keep], Q[keep]
+    arrays : sequence of ndarray (..., len(rows), len(q_idx)); rows, q_idx: grid indices; computed: (rows, q) bool.
+    """
+    if not len(rows):
+        return
+    row_of = {int(x): n for n, x in enumerate(j[rows])}
+    col_of = {int(x): n for n, x in enumerate(j[q_idx])}
+    mirror_col = np.array([col_of.get(-int(x), -1) for x in j[q_idx]])
+    for n, p in enumerate(rows):
+        m = row_of.get(-int(j[p]))
+        if m is None:
+            continue
+        need = ~computed[n] & (mirror_col >= 0)
+        need[need] &= computed[m, mirror_col[need]]
+        if need.any():
+            cols = np.flatnonzero(need)
+            for arr in arrays:
+                arr[..., n, cols] = np.conj(arr[..., m, mirror_col[cols]])
 
 
 def _fingerprint(model, grid, labels, extra) -> str:
@@ -191,6 +237,8 @@ def moving_frame_greens(
     f_max: float = 80.0,
     k_max: float | None = None,
     tol: float = 1e-4,
+    interpolate: bool = True,
+    dtype=np.complex128,
     cache_dir=None,
     progress=None,
 ) -> MovingFrameGreens:
@@ -212,6 +260,12 @@ def moving_frame_greens(
         rails beyond it: :meth:`MovingFrameGreens.rails_h_tilde`); default (None) the whole grid.
     tol : float
         Relative tolerance of the soil-receiver k window, in (0, 0.1].
+    interpolate : bool
+        Represent quasi-static structural rows (|k| beyond :func:`quasi_static_k`) by Chebyshev interpolants in ω
+        instead of evaluating every grid point (module docstring).
+    dtype : numpy dtype
+        Storage of the results: ``complex128`` (default) or ``complex64`` (halves the memory; rounding 6e-8,
+        far below the truncation tolerances).
     cache_dir : path, optional
         Directory for resumable chunks (created; reused only when model, grid and labels match).
     progress : callable(done, total, elapsed_s), optional
@@ -245,71 +299,106 @@ def moving_frame_greens(
         p_soil = np.flatnonzero(np.abs(k) <= soil_k_window(model, v, wmax, r_min, tol))
     else:
         p_soil = np.array([], int)
-    # points: the union of the two windows, half by symmetry; soil receivers only where needed
-    groups = []
-    if struct_labels:
-        groups.append(("structural", struct_labels, p_struct))
-    if soil_labels:
-        groups.append(("soil", soil_labels, p_soil))
-    out = {}
+    # quasi-static structural rows: interpolated in ω (only where the mirror row is interpolated as well)
+    K_qs = quasi_static_k(model, v, wmax) if interpolate else math.inf
+    jrow = grid.j
+    in_struct = set(int(x) for x in jrow[p_struct])
+    p_interp = np.array([p for p in p_struct if abs(k[p]) > K_qs and -int(jrow[p]) in in_struct], int)
+    p_direct = np.setdiff1d(p_struct, p_interp)
+    n_src = len(sources)
     t0 = time.perf_counter()
-    total = sum(_half_points(p, q_idx, grid)[0].size for _, _, p in groups)
-    done = 0
     cache = Path(cache_dir) if cache_dir is not None else None
-    for name, labels, p_idx in groups:
-        Pp, Qq = _half_points(p_idx, q_idx, grid)
-        kk = k[Pp]
-        ww = grid.fixed_omega_at(Pp, Qq)  # exact on the lattice: Δω̃ (j_q + j_p)
-        pos_p = {int(p): i for i, p in enumerate(p_idx)}
-        pos_q = {int(q): i for i, q in enumerate(q_idx)}
-        n_rec = len(labels)
-        shape = (n_rec, len(sources)) if name == "structural" else (n_rec, 6, len(sources))
-        arr = np.zeros(shape + (p_idx.size, q_idx.size), complex)
-        fp = _fingerprint(model, grid, [list(map(label_str, sources)), list(map(label_str, labels))],
-                          [name, float(wmax), float(kstr), tol])
+    labels_s = [list(map(label_str, sources)), list(map(label_str, struct_labels)), list(map(label_str, soil_labels))]
+    fp = _fingerprint(model, grid, labels_s, [float(wmax), float(kstr), tol, float(K_qs), str(np.dtype(dtype))])
+
+    jobs = []  # (name, k, ω, receivers, factored, (P, Q)); soil rows carry the structural receivers too
+    p_direct_only = np.setdiff1d(p_direct, p_soil) if soil_labels else p_direct
+    if struct_labels and p_direct_only.size:
+        Pd, Qd = half_points(p_direct_only, q_idx, grid)
+        jobs.append(("direct", k[Pd], grid.fixed_omega_at(Pd, Qd), struct_labels, False, (Pd, Qd)))
+    W = np.maximum(wmax + k[p_interp] * v, 0.0)
+    if struct_labels and p_interp.size:
+        nodes = chebyshev_nodes(np.where(W > 0, W, 1.0), QS_NODES)
+        kq = np.concatenate([np.repeat(k[p_interp], QS_NODES), k[p_interp]])
+        wq = np.concatenate([nodes.ravel(), np.zeros(p_interp.size)])
+        jobs.append(("interp", kq, wq, struct_labels, False, None))
+    if soil_labels:
+        Ps, Qs = half_points(p_soil, q_idx, grid)
+        jobs.append(("soil", k[Ps], grid.fixed_omega_at(Ps, Qs), struct_labels + soil_labels, True, (Ps, Qs)))
+    total = sum(job[1].size for job in jobs)
+    nR, nQ = len(struct_labels), len(soil_labels)
+    # destinations, filled chunk by chunk (peak memory: the stored result plus one chunk)
+    slots, first = _reciprocal_slots([label_str(r) for r in struct_labels], [label_str(s_) for s_ in sources])
+    n_slots = len(first)
+    fr, fs = np.array([f[0] for f in first], int), np.array([f[1] for f in first], int)
+    direct = np.zeros((n_slots, p_direct.size, q_idx.size), dtype)
+    interp_flat = np.zeros((n_slots, p_interp.size * (QS_NODES + 1)), dtype)
+    soil_lines = np.zeros((nQ, 6, 8, p_soil.size, q_idx.size), dtype)
+    soil_loads = np.zeros((8, n_src, p_soil.size, q_idx.size), dtype)
+    pos_d = np.full(grid.n, -1)
+    pos_d[p_direct] = np.arange(p_direct.size)
+    pos_s = np.full(grid.n, -1)
+    pos_s[p_soil] = np.arange(p_soil.size)
+    pos_q = np.full(grid.n, -1)
+    pos_q[q_idx] = np.arange(q_idx.size)
+    done_d = np.zeros((p_direct.size, q_idx.size), bool)
+    done_s = np.zeros((p_soil.size, q_idx.size), bool)
+    done = 0
+    for name, kk, ww, labels, factored, PQ in jobs:
         for c0 in range(0, kk.size, CHUNK_POINTS):
             sl = slice(c0, min(c0 + CHUNK_POINTS, kk.size))
-            f = cache / f"{name}_{fp}_{c0}.npy" if cache is not None else None
+            f = cache / f"{name}_{fp}_{c0}.npz" if cache is not None else None
             if f is not None and f.exists():
-                vals = np.load(f, allow_pickle=False)
+                with np.load(f, allow_pickle=False) as z:
+                    vals = tuple(z[key] for key in sorted(z.files))
             else:
-                res = model.greens(kk[sl], ww[sl], sources, labels)
-                vals = res.structural if name == "structural" else res.soil
+                st, so = model.evaluate(kk[sl], ww[sl], sources, labels, factored=factored)
+                vals = (st,) if name != "soil" else (st, so[0], so[1])
+                vals = tuple(x.astype(dtype) for x in vals)
                 if f is not None:
                     cache.mkdir(parents=True, exist_ok=True)
-                    tmp = f.with_suffix(".tmp.npy")
-                    np.save(tmp, vals, allow_pickle=False)
+                    tmp = f.with_name(f.stem + ".tmp.npz")
+                    np.savez(tmp, **{f"a{i}": x for i, x in enumerate(vals)})
                     tmp.replace(f)
-            ip = np.array([pos_p[int(p)] for p in Pp[sl]])
-            iq = np.array([pos_q[int(q)] for q in Qq[sl]])
-            arr[..., ip, iq] = vals
-            done += vals.shape[-1]
+            if name == "interp":
+                interp_flat[:, sl] = vals[0][fr, fs]
+            else:
+                P_, Q_ = PQ[0][sl], PQ[1][sl]
+                iq = pos_q[Q_]
+                if nR:
+                    keep = pos_d[P_] >= 0  # soil rows outside the structural window carry no structural values
+                    ip = pos_d[P_[keep]]
+                    direct[:, ip, iq[keep]] = vals[0][fr, fs][:, keep]
+                    done_d[ip, iq[keep]] = True
+                if name == "soil":
+                    ip = pos_s[P_]
+                    soil_lines[..., ip, iq] = vals[1]
+                    soil_loads[..., ip, iq] = vals[2]
+                    done_s[ip, iq] = True
+            done += kk[sl].size
             if progress is not None:
                 progress(done, total, time.perf_counter() - t0)
-        # mirror: H̃(−k, −ω̃) = conj H̃(k, ω̃)
-        j = grid.j
-        jp_all, jq_all = j[p_idx], j[q_idx]
-        rows = {int(x): i for i, x in enumerate(jp_all)}
-        cols = {int(x): i for i, x in enumerate(jq_all)}
-        src_p = np.array([rows.get(-int(x), -1) for x in jp_all])
-        src_q = np.array([cols.get(-int(x), -1) for x in jq_all])
-        Pm, Qm = np.meshgrid(np.arange(p_idx.size), np.arange(q_idx.size), indexing="ij")
-        computed = np.zeros((p_idx.size, q_idx.size), bool)
-        computed[[pos_p[int(p)] for p in Pp], [pos_q[int(q)] for q in Qq]] = True
-        need = ~computed & (src_p[Pm] >= 0) & (src_q[Qm] >= 0)
-        arr[..., Pm[need], Qm[need]] = np.conj(arr[..., src_p[Pm[need]], src_q[Qm[need]]])
-        out[name] = arr
-    n_src = len(sources)
+    for arr_list, rows, computed in (((direct,), p_direct, done_d), ((soil_lines, soil_loads), p_soil, done_s)):
+        _mirror_rows(arr_list, rows, q_idx, computed, jrow)
+    interp_nodes = interp_flat[..., : p_interp.size * QS_NODES].reshape(n_slots, p_interp.size, QS_NODES)
+    interp_static = interp_flat[..., p_interp.size * QS_NODES:]
     return MovingFrameGreens(
         grid,
-        tuple(label_str(s) for s in sources),
+        tuple(label_str(s_) for s_ in sources),
         tuple(label_str(r) for r in struct_labels),
         tuple(label_str(r) for r in soil_labels),
         q_idx,
         p_struct,
         p_soil,
-        out.get("structural", np.zeros((0, n_src, p_struct.size, q_idx.size), complex)),
-        out.get("soil", np.zeros((0, 6, n_src, p_soil.size, q_idx.size), complex)),
-        {"omega_tilde_max": wmax, "k_max": kstr, "tol": tol, "points": total,
-         "seconds": time.perf_counter() - t0},
+        p_direct,
+        slots,
+        direct,
+        p_interp,
+        W,
+        interp_nodes,
+        interp_static,
+        soil_lines,
+        soil_loads,
+        {"omega_tilde_max": wmax, "k_max": kstr, "k_quasi_static": K_qs, "tol": tol, "points": total,
+         "seconds": time.perf_counter() - t0, "dtype": str(np.dtype(dtype))},
     )
