@@ -291,6 +291,13 @@ class DoubleDeckTunnel:
                 F[i, ~dyn] = cavity_field(self.soil, a, ns, ks, 0.0, r)
         return H, F
 
+    def point_tables(self, kk, ww, n_j, soil_rec):
+        """(soil radii, soil ring modes, H, field tables) for flat points: the ring-mode inputs of the assembly."""
+        radii = sorted({r for r, _ in soil_rec})
+        n_soil = min(N_MODES_MAX, self.pip.modes_needed(min(radii), ww)) if soil_rec else 0
+        H, F = self.mode_tables(kk, ww, max(n_j, n_soil), radii, n_soil)
+        return radii, n_soil, H, F
+
     def _solve(self, kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec, factored=False, points_first=False):
         """Solve P flat points with n_j junction modes by the numba kernel (NumPy twin: tests/naive_double_deck.py).
 
@@ -298,14 +305,8 @@ class DoubleDeckTunnel:
         junction line load (nQ, 6, 8, P), line loads per source (8, nS, P))), soil = Σ_l lines × loads."""
         P = kk.size
         a = self.radius
-        pip = self.pip
         th = np.array(self.junction_thetas)
-        radii = sorted({r for r, _ in soil_rec})
-        n_soil = 0
-        if soil_rec:
-            n_soil = min(N_MODES_MAX, pip.modes_needed(min(radii), ww))
-        n_max = max(n_j, n_soil)
-        H, F = self.mode_tables(kk, ww, n_max, radii, n_soil)
+        radii, n_soil, H, F = self.point_tables(kk, ww, n_j, soil_rec)
         trig, tails = trig_tables(th, n_j)
         fl = self.floor
         y_l = np.array(list(rails) + y_fs, float)

@@ -7,7 +7,7 @@ import numpy as np
 
 from pip_tunnel._floor_kernel import floor_batch
 from pip_tunnel.junction import edge_rotation
-from pip_tunnel.pip import N_MODES_MAX, _angular
+from pip_tunnel.pip import _angular
 from tests import naive_junction
 
 _T = [0, 1, 2, 4, 5, 6]
@@ -19,14 +19,8 @@ def solve(self, kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec):
     wk = ww
     P = kk.size
     a = self.radius
-    pip = self.pip
     th = np.array(self.junction_thetas)
-    radii = sorted({r for r, _ in soil_rec})
-    n_soil = 0
-    if soil_rec:
-        n_soil = min(N_MODES_MAX, pip.modes_needed(min(radii), wk))
-    n_max = max(n_j, n_soil)
-    H, Ftab = self.mode_tables(kk, ww, n_max, radii, n_soil)  # (P, M, 2, 3, 3), (nRad, P, Ms, 2, 6, 3)
+    radii, n_soil, H, Ftab = self.point_tables(kk, ww, n_j, soil_rec)  # (P, M, 2, 3, 3), (nRad, P, Ms, 2, 6, 3)
     J = naive_junction.junction_compliance(H[:, : n_j + 1], a, th)  # (P, 8, 8)
 
     # floor strip: loads at rails then floor sources; observation at rails then floor receivers
