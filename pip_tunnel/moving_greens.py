@@ -28,6 +28,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -183,6 +184,14 @@ class MovingFrameGreens:
             yield self._full_band(block), p0
 
 
+def _physical_memory() -> float:
+    """Physical memory of the machine [bytes] (a large number when the OS does not say)."""
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return 1e15
+
+
 def _reciprocal_slots(receivers, sources):
     """Slot per (receiver, source): pairs a ← b and b ← a (both labels among receivers and sources) share one.
 
@@ -239,6 +248,7 @@ def moving_frame_greens(
     tol: float = 1e-4,
     interpolate: bool = True,
     dtype=np.complex128,
+    max_bytes: float | None = None,
     cache_dir=None,
     progress=None,
 ) -> MovingFrameGreens:
@@ -266,6 +276,9 @@ def moving_frame_greens(
     dtype : numpy dtype
         Storage of the results: ``complex128`` (default) or ``complex64`` (halves the memory; rounding 6e-8,
         far below the truncation tolerances).
+    max_bytes : float, optional
+        Refuse (ValueError, before computing) a result larger than this [bytes]; default 80 % of the machine's
+        memory. (The seed's soft-soil cases, c_s = 56 m/s, need soil windows to |k| ≈ 23 rad/m: tens of GB.)
     cache_dir : path, optional
         Directory for resumable chunks (created; reused only when model, grid and labels match).
     progress : callable(done, total, elapsed_s), optional
@@ -327,6 +340,17 @@ def moving_frame_greens(
         jobs.append(("soil", k[Ps], grid.fixed_omega_at(Ps, Qs), struct_labels + soil_labels, True, (Ps, Qs)))
     total = sum(job[1].size for job in jobs)
     nR, nQ = len(struct_labels), len(soil_labels)
+    n_slots_est = len(_reciprocal_slots([label_str(r) for r in struct_labels], [label_str(s_) for s_ in sources])[1])
+    itemsize = np.dtype(dtype).itemsize
+    need = itemsize * (n_slots_est * (p_direct.size * q_idx.size + p_interp.size * (QS_NODES + 1))
+                       + (nQ * 48 + 8 * n_src) * p_soil.size * q_idx.size)
+    limit = max_bytes if max_bytes is not None else 0.8 * _physical_memory()
+    if need > limit:
+        raise ValueError(
+            f"moving_frame_greens: the result would take {need / 1e9:.1f} GB (limit {limit / 1e9:.1f} GB): "
+            f"{p_soil.size} soil rows × {q_idx.size} columns for {nQ} soil receivers, {p_direct.size} structural "
+            "rows; use dtype=complex64, fewer receivers or sources, a lower f_max, or raise max_bytes"
+        )
     # destinations, filled chunk by chunk (peak memory: the stored result plus one chunk)
     slots, first = _reciprocal_slots([label_str(r) for r in struct_labels], [label_str(s_) for s_ in sources])
     n_slots = len(first)

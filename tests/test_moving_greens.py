@@ -140,3 +140,9 @@ def test_complex64_storage_and_factorised_soil():
         assert np.abs(x - y).max() <= 1e-6 * np.abs(y).max()
     x, y = a.soil_block(("soil", 12.0, 0.3), "rail1"), b.soil_block(("soil", 12.0, 0.3), "rail1")
     assert np.abs(x - y).max() <= 1e-5 * np.abs(y).max()
+
+
+def test_refuses_a_result_larger_than_max_bytes():
+    """A clear error before computing when the result would not fit (named sizes and remedies)."""
+    with pytest.raises(ValueError, match="would take .* GB"):
+        moving_frame_greens(MODEL, GRID, SRC, REC, max_bytes=1e3)
