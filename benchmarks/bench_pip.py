@@ -49,9 +49,15 @@ def main():
     b = naive_mode_receptance(HARD_SOIL, SEED_TUNNEL, N_MAX, ks, ws)
     err = np.max(np.abs(a - b) / np.abs(b).max(axis=(-2, -1), keepdims=True))
     us_nb, us_np = 1e6 * t_nb / n_nb, 1e6 * t_np / n_np
-    print(f"numba : {n_nb} (k, w, n) solves, both families, in {t_nb:.3f} s -> {us_nb:.3f} us each")
-    print(f"numpy : {n_np} (k, w, n) solves in {t_np:.3f} s -> {us_np:.3f} us each")
-    print(f"ratio numpy/numba = {us_np / us_nb:.1f}x; max rel. difference {err:.2e}")
+    import numba
+
+    threads = numba.get_num_threads()  # the kernel is parallel over (k, ω) points; the twin is single-threaded
+    us_core = us_nb * threads
+    print(f"numba : {n_nb} (k, w, n) solves, both families, in {t_nb:.3f} s -> {us_nb:.3f} us each on {threads} "
+          f"threads = {us_core:.3f} us per core")
+    print(f"numpy : {n_np} (k, w, n) solves in {t_np:.3f} s -> {us_np:.3f} us each (one core)")
+    print(f"ratio numpy/numba per core = {us_np / us_core:.1f}x (wall {us_np / us_nb:.1f}x); max rel. difference {err:.2e}")
+    us_nb = us_core
     print(f"targets: <= 0.5 us per (k, w, n) per core [{'met' if us_nb <= 0.5 else 'NOT met'}], "
           f">= 20x the twin [{'met' if us_np / us_nb >= 20 else 'NOT met'}]")
 
