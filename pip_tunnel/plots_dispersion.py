@@ -1,7 +1,7 @@
 """Wavenumber-frequency maps of the soil response with moving-load lines (seed 003 Fig. 15).
 
 Built without pyplot (safe under the Agg backend and in threads); every function returns a
-:class:`matplotlib.figure.Figure`. The maps show |iω H_ur| in dB re 1 m N⁻¹ s⁻¹ (PHYSICS.md §9, seed 003
+:class:`matplotlib.figure.Figure`. The maps show |iω H_ur| in dB re 1 m² N⁻¹ s⁻¹ (the 2.5D unit; seed 003 Fig. 15 writes m N⁻¹ s⁻¹; PHYSICS.md §9, seed 003
 Fig. 15) over (k, f) in the fixed frame. The lines of constant moving-frame frequency ω̃ are ω = ω̃ + k v
 (DESIGN.md §2, PHYSICS.md §4.1): a load of frequency ω̃ moving at v excites the waves where its line
 crosses the dispersion curves. The soil's body-wave lines ω = c|k| bound the radiating region (|k| < ω/c).
@@ -18,13 +18,14 @@ from . import _checks as chk
 __all__ = ["velocity_level_db", "plot_dispersion_maps", "DB_REF_LABEL"]
 
 #: colour-bar label of the velocity Green's function level
-DB_REF_LABEL = "|iω H_ur| [dB re 1 m N⁻¹ s⁻¹]"
+DB_REF_LABEL = "|iω H_ur| [dB re 1 m² N⁻¹ s⁻¹]"
 #: level given to an exactly zero response, so that a colour map stays finite [dB]
 _ZERO_DB = -400.0
 
 
 def velocity_level_db(omega, h) -> np.ndarray:
-    """Velocity level 20 log10 |iω H| [dB re 1 m N⁻¹ s⁻¹] of a displacement Green's function.
+    """Velocity level 20 log10 |iω H| [dB re 1 m² N⁻¹ s⁻¹] of a 2.5D displacement Green's function (m²/N: per unit
+    force, transformed over x; seed Fig. 15 writes the unit as m N⁻¹ s⁻¹).
 
     Parameters
     ----------

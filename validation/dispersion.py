@@ -49,7 +49,7 @@ SEED_LABELS = ("A", "S", "A")
 
 
 def radial_velocity_maps(model, k, f, radius: float = RADIUS, thetas=THETAS) -> dict:
-    """|iω H_ur| [dB re 1 m N⁻¹ s⁻¹] at soil receivers (radius, θ) over a (k, f) grid.
+    """|iω H_ur| [dB re 1 m² N⁻¹ s⁻¹] at soil receivers (radius, θ) over a (k, f) grid.
 
     Parameters
     ----------
