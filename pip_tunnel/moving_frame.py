@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+import scipy.fft as sfft  # through scipy.fft so that pip_tunnel.config.fft_backend (pyFFTW) applies
 
 from . import _checks as chk
 
@@ -156,14 +157,14 @@ class MovingFrameGrid:
         x = np.asarray(history)
         if x.shape[axis] != self.n:
             raise ValueError(f"history must have {self.n} samples along axis {axis}, got {x.shape[axis]}")
-        return self.dt * np.fft.fftshift(np.fft.fft(np.fft.ifftshift(x, axes=axis), axis=axis), axes=axis)
+        return self.dt * sfft.fftshift(sfft.fft(sfft.ifftshift(x, axes=axis), axis=axis), axes=axis)
 
     def history(self, spectrum, axis: int = -1) -> np.ndarray:
         """x(t_n) = (1/2π) Σ_j X(ω̃_j) e^{iω̃_j t_n} Δω̃, the exact inverse of :meth:`spectrum` (complex)."""
         x = np.asarray(spectrum)
         if x.shape[axis] != self.n:
             raise ValueError(f"spectrum must have {self.n} samples along axis {axis}, got {x.shape[axis]}")
-        return np.fft.fftshift(np.fft.ifft(np.fft.ifftshift(x, axes=axis), axis=axis), axes=axis) / self.dt
+        return sfft.fftshift(sfft.ifft(sfft.ifftshift(x, axes=axis), axis=axis), axes=axis) / self.dt
 
     # ---- sanity of the window -------------------------------------------------------------------------
     def check_train_fits(self, axle_positions, decay_length: float = 0.0) -> float:

@@ -67,3 +67,15 @@ def test_forces_and_responses_are_real_and_seeded():
     assert np.all(a.structural.imaginary_residual < 1e-4)  # the unpaired Nyquist row/column (train.passby)
     with pytest.raises(ValueError, match="grid"):
         run_passby(MODEL, "grid", seed=1)
+
+
+def test_fft_backend_context_is_transparent():
+    """pip_tunnel.config.fft_backend (pyFFTW behind scipy.fft when installed, a no-op otherwise) leaves the
+    moving-frame transforms unchanged: spectrum and history are exact inverses inside it."""
+    from pip_tunnel.config import fft_backend
+
+    g = MovingFrameGrid(64, 0.01, 20.0)
+    x = np.random.default_rng(0).standard_normal(64)
+    with fft_backend():
+        back = g.history(g.spectrum(x))
+    np.testing.assert_allclose(back.real, x, atol=1e-12)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pip_tunnel import _checks as chk
+from pip_tunnel.config import fft_backend
 from pip_tunnel.greens import label_str
 from pip_tunnel.moving_frame import MovingFrameGrid
 from pip_tunnel.moving_greens import MovingFrameGreens, moving_frame_greens
@@ -124,12 +125,13 @@ def run_passby(model, grid: MovingFrameGrid, *, receivers=("rail1", "rail2"), tr
         raise ValueError(f"profile synthesis is not periodic on the grid (N = {grid.n}); use a power-of-two N")
     x = x - grid.length / 2  # the leading axle is at x = v t, t in [−T/2, T/2)
     unev = np.stack([profile_spectrum(x, ri, grid.omega, v) for ri in r])
-    forces = train_forces(grid, h_rails, train, unev, critical_speed=model.track.critical_speed,
-                          soil_s_speed=model.soil.s_speed, omega_max=wmax)
-    axles = np.asarray(train.axle_positions, float)
-    structural = passby(mg.passby_blocks(mg.structural_receivers), forces, axles, grid)
-    soil = {}
-    if mg.soil_receivers:
-        for c in soil_components:
-            soil[c] = passby(mg.passby_blocks(mg.soil_receivers, COMPONENTS.index(c)), forces, axles, grid)
+    with fft_backend():  # pyFFTW behind scipy.fft when installed (tunnelvib[fftw])
+        forces = train_forces(grid, h_rails, train, unev, critical_speed=model.track.critical_speed,
+                              soil_s_speed=model.soil.s_speed, omega_max=wmax)
+        axles = np.asarray(train.axle_positions, float)
+        structural = passby(mg.passby_blocks(mg.structural_receivers), forces, axles, grid)
+        soil = {}
+        if mg.soil_receivers:
+            for c in soil_components:
+                soil[c] = passby(mg.passby_blocks(mg.soil_receivers, COMPONENTS.index(c)), forces, axles, grid)
     return PassbyCase(grid, mg, unev, forces, structural, soil)

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from typing import Iterable
 
 import numpy as np
+import scipy.fft as sfft
 
 from pip_tunnel import _checks as chk
 
@@ -183,7 +184,7 @@ def _ifft2(block, k_start, g, grid, q_range):
     scale = n * n * grid.dk * grid.domega / (4.0 * math.pi**2)
 
     def diag(x):
-        return np.diagonal(np.fft.fftshift(np.fft.ifft2(np.fft.ifftshift(x)))) * scale
+        return np.diagonal(sfft.fftshift(sfft.ifft2(sfft.ifftshift(x)))) * scale
 
     u = diag(a)
     v = diag(1j * grid.fixed_frequency() * a)
