@@ -22,7 +22,6 @@ Steps 2-6 run per point in one numba kernel (:mod:`pip_tunnel._double_deck_kerne
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -135,12 +134,9 @@ class DoubleDeckTunnel:
     def pip(self) -> PipTunnel:
         return PipTunnel(self.soil, self.tunnel, ring_tol=self.ring_tol)
 
-    def junction_modes(self, k) -> int:
-        """Junction ring-mode count for wavenumbers up to max|k| (the rule in the class docstring)."""
-        if self.n_modes is not None:
-            return self.n_modes
-        kmax = float(np.max(np.abs(k))) if np.size(k) else 0.0
-        return min(N_MODES_MAX, JUNCTION_MODES_MIN + math.ceil(JUNCTION_MODES_PER_KA * kmax * self.radius))
+    def junction_modes(self, k, soil: bool = False) -> int:
+        """Junction ring-mode count covering all wavenumbers k (the largest of :meth:`_modes_per_point`)."""
+        return int(self._modes_per_point(np.atleast_1d(np.asarray(k, float)), soil).max())
 
     def _modes_per_point(self, k, soil: bool = False) -> np.ndarray:
         """The rule per point, rounded up to a multiple of 8 so that points share a few kernel calls."""
