@@ -2,7 +2,7 @@
 
 Run: python benchmarks/bench_passby.py [n_receivers] (default 148: the seed case's 2 rails, 20 floor points and
 21 soil receivers × 6 components). Prints wall times and ratios (2 shared cores: noisy).
-Budget (DESIGN.md §5): forces + pass-by at ~60 receivers x 6 components from precomputed Green's functions
+Budget (docs/design.md §5): forces + pass-by at ~60 receivers x 6 components from precomputed Green's functions
 <= 10 s on the seed grid (N = 2048).
 """
 from __future__ import annotations

@@ -1,1 +1,1 @@
-"""dva_coupling stage of tunnelvib (see DESIGN.md §1)."""
+"""dva_coupling stage of tunnelvib (see docs/design.md §1)."""

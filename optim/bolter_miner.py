@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dva_coupling.lumped.bolter_miner import BolterMiner, frf_peaks
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 
 from .ga import GAResult, minimize
 

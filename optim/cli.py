@@ -17,7 +17,7 @@ import sys
 __all__ = ["main", "build_parser"]
 
 _CONVENTIONS = """\
-Conventions (DESIGN.md §2):
+Conventions (docs/design.md §2):
   - SI units inside; frequencies in Hz at the edges.
   - Fourier pair of seed 003 Eq. 4: fields vary as exp(i(omega t - k x)); d/dt -> i omega, d/dx -> -i k.
   - Hysteretic damping with sgn(omega): mu* = mu (1 + 2 i xi_s sgn omega), (lambda+2mu)* likewise with xi_p;
@@ -86,7 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
     pb.add_argument("--seed", type=int, default=1, help="seed of the rail profiles (default 1)")
     pb.add_argument("--fresh", action="store_true", help="ignore the cache and recompute everything")
     sub.add_parser("info", help="print the built-in parameters with units and the conventions",
-                   description="Print the built-in parameters with units and the conventions of DESIGN.md §2.")
+                   description="Print the built-in parameters with units and the conventions of docs/design.md §2.")
     return p
 
 

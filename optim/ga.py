@@ -17,8 +17,7 @@ References
 ----------
 K. Deb, R. B. Agrawal, "Simulated binary crossover for continuous search space", Complex Systems 9 (1995)
 115-148 (SBX with the bounded spread factor as in Deb's NSGA-II code); K. Deb, M. Goyal, "A combined genetic
-adaptive search (GeneAS)", Comput. Sci. Inform. 26 (1996) 30-45 (polynomial mutation). Interface:
-``/work/briefs/ga_spec.md``.
+adaptive search (GeneAS)", Comput. Sci. Inform. 26 (1996) 30-45 (polynomial mutation).
 """
 from __future__ import annotations
 
@@ -33,7 +32,7 @@ from typing import Callable
 
 import numpy as np
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 
 __all__ = ["GAResult", "minimize"]
 

@@ -33,7 +33,7 @@ from dva_coupling.lumped.impact import (
 )
 from dva_coupling.lumped.particle import LinearAbsorber, PumpSystem
 from optim.ga import GAResult, minimize
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 
 #: seed 000, Fig. 2 and Figs. 16-17: m1 = 10 kg, f_R = 1 Hz, proportional damping D_1 = 0.03 s
 SEED000_PRIMARY = Primary.from_frequency(10.0, 1.0, 0.03)

@@ -24,7 +24,7 @@ from typing import Callable, TextIO
 
 import numpy as np
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 
 __all__ = ["PointLoadConfig", "JobResult", "pip_point_load", "JOBS"]
 
@@ -322,7 +322,7 @@ def pip_point_load(cfg: PointLoadConfig, out_dir, *, fresh: bool = False, log: T
 
     References
     ----------
-    PHYSICS.md §2 (PiP), §0.1 (inverse transform at x = 0), §7.1-7.2 (power flux), §9 (dB references).
+    docs/theory.md §2 (PiP), §0.1 (inverse transform at x = 0), §7.1-7.2 (power flux), §9 (dB references).
     """
     if not isinstance(cfg, PointLoadConfig):
         raise ValueError(f"pip_point_load cfg must be a PointLoadConfig, got {type(cfg).__name__}")

@@ -16,7 +16,7 @@ from typing import TextIO
 
 import numpy as np
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 
 SOIL_S10 = ("soil", 12.0, float(np.pi / 2))
 

@@ -1,6 +1,6 @@
 """pip_tunnel: the 2.5D Pipe-in-Pipe model of a double-deck tunnel in a full space (seed 003 §2.1).
 
-Conventions (DESIGN.md §2): fields vary as exp(i(ωt − kx)); hysteretic damping with sgn ω; radial
+Conventions (docs/design.md §2): fields vary as exp(i(ωt − kx)); hysteretic damping with sgn ω; radial
 wavenumbers with Re ≥ 0; cylindrical components ordered (r, θ, x) with θ from the horizontal; soil tractions
 t = σ·e_r; vertical rail/floor displacements and loads positive downward.
 

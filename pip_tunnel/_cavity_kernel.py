@@ -20,7 +20,7 @@ def _radial(n, q, r, z0, z1, kind):
 
 @njit
 def _ut(m, k, beta, kp2, lam, mu, r, a0, a1, a2, b0, b1, b2):
-    """Rows of U (u_r, u_θ, u_x) and T (σ_rr, σ_rθ, σ_rx) on columns (A, B, C), PHYSICS.md §2.2.
+    """Rows of U (u_r, u_θ, u_x) and T (σ_rr, σ_rθ, σ_rx) on columns (A, B, C), docs/theory.md §2.2.
 
     m = +n (family S) or −n (family A). Returns 18 complex scalars, row-major U then T.
     """

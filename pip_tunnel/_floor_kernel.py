@@ -13,12 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from ._linalg import matmul, solve_inplace
+from .config import FLOOR_DEGENERACY as DEGENERACY
 from .config import njit
-
-#: below this |κ²|/|k|² the bending (and in-plane) exponent pairs are nearly degenerate (ω → 0); they are
-#: separated by lifting κ² to this fraction of k², an O(1e-7) relative change of a quasi-static response
-#: that keeps the exponential basis well conditioned (a double root would need y·e^{λy} functions).
-DEGENERACY = 1e-7
 
 
 @njit

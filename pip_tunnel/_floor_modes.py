@@ -4,7 +4,7 @@ At k = 0 the double-deck model is a plane-strain problem whose floor response ha
 floor mode. Because the model is mirror-symmetric about the vertical axis (floor, junctions, centred track),
 a symmetric load (unit load at the floor centre) excites only symmetric floor shapes and an antisymmetric
 load pair (+1 at y = +y_a, −1 at y = −y_a, observed as w(y_a) − w(−y_a)) only antisymmetric ones, so the
-symmetry label of a mode is the response in which it appears (PHYSICS.md §3.5b; seed 003 §5.4 and Fig. 15).
+symmetry label of a mode is the response in which it appears (docs/theory.md §3.5b; seed 003 §5.4 and Fig. 15).
 
 Each peak of |H(ω)| on a real-frequency sweep is refined into a complex pole p = ω′ + iω″ (fields
 ∝ e^{iωt}, so a decaying mode has ω″ > 0); f′ = ω′/2π and ζ = ω″/|p| are reported. Two estimators:
@@ -28,18 +28,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import _checks as chk
+from . import checks as chk
+from .config import AAA_RTOL, FIT_ITERATIONS, FIT_POINTS, PEAK_PROMINENCE_DB
 
 __all__ = ["FloorMode", "floor_modes_2d", "floor_response_2d", "decoupled_rails", "fit_pole", "aaa_poles"]
 
-#: points of each local window used by the pole fit
-FIT_POINTS = 21
-#: pole-fit iterations (window narrowed around the previous estimate each time)
-FIT_ITERATIONS = 4
-#: a local maximum of the sweep counts as a mode when it stands this far above its surroundings [dB]
-PEAK_PROMINENCE_DB = 0.5
-#: relative tolerance of the AAA rational approximation of a sweep
-AAA_RTOL = 1e-9
 
 
 class FloorMode(NamedTuple):
@@ -198,7 +191,7 @@ def floor_modes_2d(model, f_max: float = 80.0, *, f_min: float = 1.0, df: float 
 
     References
     ----------
-    PHYSICS.md §3.5b (independent 2D calculation and its table); seed 003 §5.4 and Fig. 15.
+    docs/theory.md §3.5b (independent 2D calculation and its table); seed 003 §5.4 and Fig. 15.
     """
     f_min = chk.positive("floor_modes_2d f_min", f_min, "Hz")
     f_max = chk.positive("floor_modes_2d f_max", f_max, "Hz")

@@ -5,12 +5,7 @@ import math
 
 import numpy as np
 
-#: smallest |k| [rad/m] from which structural rows are interpolated in ω (quasi-static rows, see
-#: :func:`quasi_static_k`)
-QS_K_MIN = 3.0
-#: Chebyshev (first-kind) nodes per interpolated row; the interpolation error is checked in
-#: tests/test_moving_greens.py against direct evaluation (≤ 1e-6 of the row's largest value)
-QS_NODES = 12
+from .config import QS_K_MIN, QS_NODES
 
 
 def soil_k_window(model, speed: float, omega_tilde_max: float, r_min: float, tol: float) -> float:

@@ -5,7 +5,7 @@ Private helper of the ``tunnelvib run`` job (optim/jobs.py); the Green's functio
 
 Quadrature
 ----------
-Inverse transform at x = 0 (PHYSICS.md §0.1, seed Eq. 5): u(x=0) = (1/2π) ∫ H(k) dk. For a radial load at the
+Inverse transform at x = 0 (docs/theory.md §0.1, seed Eq. 5): u(x=0) = (1/2π) ∫ H(k) dk. For a radial load at the
 invert (a plane of symmetry x = 0 of the structure) u_r, u_θ, t_r, t_θ are even in k and u_x, t_x odd, so
 every quantity used here is even and ∫_{-∞}^{∞} = 2 ∫_0^∞ (checked in tests/test_cli.py).
 
@@ -20,7 +20,7 @@ only like k⁻³ (Kirchhoff-plate asymptote 1/(D(k² + n²/a²)²) summed over n
 outside radius R = min(k_max, N/a) contributes about 1/(4π D R²) [m/N] (D the shell bending stiffness),
 which is returned as the truncation estimate.
 
-Power (PHYSICS.md §7.1-7.2): radiated through the circle r, P = −(r/2)(1/2π) ∫ dk ∮ Re[t·conj(iωu)] dθ with
+Power (docs/theory.md §7.1-7.2): radiated through the circle r, P = −(r/2)(1/2π) ∫ dk ∮ Re[t·conj(iωu)] dθ with
 t = σ·e_r as returned by PipTunnel.soil_response; the θ-integral is the trapezoidal rule on M uniform angles,
 exact for the product of two ring series of order N when M > 2N. Input power of a unit load F_r = 1 N at the
 load point: P_in = ½ Re[F conj(iω u_r)] = −½ ω Im u_r(x=0).
@@ -31,12 +31,11 @@ import math
 
 import numpy as np
 
+from .config import BRANCH_GRADING as _GRADING
 from .pip import N_MODES_MAX, PipTunnel
 
 __all__ = ["adaptive_gauss", "k_breakpoints", "point_load_frequency", "theta_ring"]
 
-#: relative offsets of the panel ends graded around each branch point (both sides)
-_GRADING = (0.5, 0.25, 0.1, 0.04, 0.015)
 
 
 def k_breakpoints(kp: float, ks: float, k_end: float, k_geo: float | None = None,

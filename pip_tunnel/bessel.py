@@ -1,7 +1,7 @@
 """Exponentially scaled modified Bessel functions of all orders 0..n_max, by recurrence.
 
 The ring-mode series of the Pipe-in-Pipe model needs K_n(z) (outside the cavity) for every order
-n = 0..n_max at the same argument z = α a or β a (PHYSICS.md §2.2). Calling ``scipy.special.kve`` once
+n = 0..n_max at the same argument z = α a or β a (docs/theory.md §2.2). Calling ``scipy.special.kve`` once
 per order is slow; instead orders 0 and 1 come from ``kve`` on whole arrays and the higher orders from the
 forward recurrence
 
@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import special
 
-from . import _checks as chk
+from . import checks as chk
 from .config import njit
 
 __all__ = ["kv_scaled_orders", "kv_ratio_orders", "iv_scaled_orders"]

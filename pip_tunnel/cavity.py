@@ -1,6 +1,6 @@
 """Soil around a cylindrical cavity (outer pipe of the Pipe-in-Pipe model), per ring mode.
 
-Physics: PHYSICS.md §2.2. Displacements u = ∇φ + ∇×(ψ e_x) + ∇×∇×(χ e_x) with
+Physics: docs/theory.md §2.2. Displacements u = ∇φ + ∇×(ψ e_x) + ∇×∇×(χ e_x) with
 φ = A Z_n(α r), ψ = B Z_n(β r), χ = C Z_n(β r) (angular factors per family), α² = k² − k_p²,
 β² = k² − k_s², Re α, Re β ≥ 0, fields ∝ exp(i(ωt − kx)). Z_n = K_n outside a cavity, I_n inside a solid
 cylinder. ``U(r)`` maps (A, B, C) to (u_r, u_θ, u_x) and ``T(r)`` to the traction t = σ·e_r.
@@ -59,8 +59,7 @@ import warnings
 import numpy as np
 from scipy import special
 
-from . import _checks as chk
-from .bessel import kv_ratio_orders
+from . import checks as chk
 from ._cavity_kernel import (  # noqa: F401  (re-exported for pip_tunnel._pip_kernel and pip)
     _field_kernel,
     _kv_ratio_walk,
@@ -68,6 +67,9 @@ from ._cavity_kernel import (  # noqa: F401  (re-exported for pip_tunnel._pip_ke
     _mode_grid_kernel,
     _mode_kernel,
 )
+from .bessel import kv_ratio_orders
+from .config import CAVITY_ROUNDING_WARN as _ROUNDING_WARN
+from .config import CAVITY_STATIC_X as _STATIC_X
 
 __all__ = [
     "cavity_compliance",
@@ -85,7 +87,7 @@ __all__ = [
 
 
 def radial_wavenumbers(soil, k, omega, damping_sign=None):
-    """Radial wavenumbers and damped moduli of the soil (PHYSICS.md §0.2, §2.2).
+    """Radial wavenumbers and damped moduli of the soil (docs/theory.md §0.2, §2.2).
 
     Parameters
     ----------
@@ -146,11 +148,6 @@ def rounding_estimate(soil, radius, n, k, omega):
     return np.where(omega == 0, 1e-9, est)
 
 
-#: warn when :func:`rounding_estimate` exceeds this relative error
-_ROUNDING_WARN = 1e-6
-#: static limit: evaluate at k_s² = _STATIC_X (k² + n²/a²), i.e. balance the O(ω⁴) Richardson remainder
-#: against the rounding (ε/_STATIC_X); _STATIC_X ≈ (7.5 ε)^(1/3)
-_STATIC_X = 1.2e-5
 
 
 def _check_modes(soil, radius, n, k, omega, r=None, *, inside=False):
@@ -359,7 +356,7 @@ def cavity_compliance(soil, radius, n, k, omega) -> np.ndarray:
 
     References
     ----------
-    PHYSICS.md §2.2; anchor ``cavity_compliance_hard_r585.csv`` (anchors/README.md §1).
+    docs/theory.md §2.2; anchor ``cavity_compliance_hard_r585.csv`` (tests/data/README.md §1).
     """
     return _evaluate(soil, radius, n, k, omega, kind=-1, compliance=True)
 
@@ -376,7 +373,7 @@ def cavity_stiffness(soil, radius, n, k, omega) -> np.ndarray:
 
     References
     ----------
-    PHYSICS.md §2.2.
+    docs/theory.md §2.2.
     """
     return _evaluate(soil, radius, n, k, omega, kind=-1)
 
@@ -392,7 +389,7 @@ def solid_cylinder_stiffness(soil, radius, n, k, omega) -> np.ndarray:
 
     References
     ----------
-    PHYSICS.md §2.2 (soil-filled cavity cross-check).
+    docs/theory.md §2.2 (soil-filled cavity cross-check).
     """
     return _evaluate(soil, radius, n, k, omega, kind=+1)
 
@@ -411,7 +408,7 @@ def cavity_field(soil, radius, n, k, omega, r) -> np.ndarray:
 
     References
     ----------
-    PHYSICS.md §2.2.
+    docs/theory.md §2.2.
     """
     return _evaluate(soil, radius, n, k, omega, r, kind=-1)
 

@@ -4,12 +4,12 @@ Seed 003 §2.1 (after Clot et al., TUST 59, 2016). Per (k, ω) the model is solv
 
 1. ring-mode receptances of the shell in the soil, H_f(n) (:meth:`PipTunnel.mode_receptance`);
 2. the 8×8 junction compliance J between the two junction lines, with the Kummer tail of the 1/n² series
-   (:mod:`pip_tunnel.junction`, PHYSICS.md §3.4, §3.5b);
+   (:mod:`pip_tunnel.junction`, docs/theory.md §3.4, §3.5b);
 3. the floor strip: edge stiffness K, clamped reactions F0, clamped receptance G and edge shape functions S
    (:mod:`pip_tunnel.floor`);
 4. compatibility at the junction (rigid: d_floor = R d_shell; pinned: translations only, no moment) and
    equilibrium (forces on the shell = −Rᵀ (K d_floor + F0 p)), giving the floor-on-tunnel receptance;
-5. the rails, Euler-Bernoulli beams on spring-dashpot fasteners (PHYSICS.md §3.2), coupled to the floor at
+5. the rails, Euler-Bernoulli beams on spring-dashpot fasteners (docs/theory.md §3.2), coupled to the floor at
    their abscissae, solved together with the fastener forces for every source;
 6. soil receivers from the junction line loads through the ring-mode field of the cavity.
 
@@ -26,10 +26,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _checks as chk
+from . import checks as chk
 from ._double_deck_kernel import assemble_kernel
 from .cavity import cavity_field, cavity_stiffness
-from .config import RING_MODE_TOL
+from .config import (
+    JUNCTION_MODES_MIN,
+    JUNCTION_MODES_PER_KA,
+    RING_MODE_TOL,
+    SOIL_JUNCTION_MODES_PER_KA,
+)
 from .floor import Floor
 from .greens import GreensResult, label_str
 from .junction import edge_rotation, junction_angles, trig_tables
@@ -40,15 +45,6 @@ from .track import Track
 
 #: flat (k, ω) points solved at once (bounds the ring-mode intermediates to ~50 MB)
 CHUNK = 512
-#: junction ring-mode count: N = JUNCTION_MODES_MIN + ⌈JUNCTION_MODES_PER_KA · |k| a⌉, capped at N_MODES_MAX. With the
-#: Kummer tail the Green's functions then agree with N = 400 to ~1e-4 relative for 0 ≤ k ≤ 15 rad/m
-#: (tests/test_double_deck.py::test_ring_mode_rule); the terms reach their 1/n² asymptote only for n ≫ |k| a.
-JUNCTION_MODES_MIN = 100
-JUNCTION_MODES_PER_KA = 2.0
-#: with soil receivers requested: their field comes from the junction line FORCES, which converge more slowly
-#: than the displacements (at k = 2 rad/m, 60 Hz: 4.6e-4 at N = 100, 7.5e-5 at N = 180); 100 + 7|k|a keeps them
-#: at ~1e-4 over the soil receivers' k window (|k| ≲ 2.5 rad/m for the seed's hard soil)
-SOIL_JUNCTION_MODES_PER_KA = 7.0
 
 
 def _parse(labels, allowed, name):
@@ -89,7 +85,7 @@ class DoubleDeckTunnel:
 
     References
     ----------
-    Seed 003 §2.1 and Tables 1-5; DESIGN.md §3; PHYSICS.md §3.
+    Seed 003 §2.1 and Tables 1-5; docs/design.md §3; docs/theory.md §3.
     """
 
     soil: Soil

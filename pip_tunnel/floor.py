@@ -1,7 +1,7 @@
 """Interior floor of the double-deck tunnel: a strip plate spanning between two junction lines.
 
 Kirchhoff bending plus plane-stress in-plane motion, solved exactly across the width with exponentials in the
-(k, ω) domain (PHYSICS.md §3.3). Everything a coupled model needs from the floor is returned per (k, ω):
+(k, ω) domain (docs/theory.md §3.3). Everything a coupled model needs from the floor is returned per (k, ω):
 
 - the 8×8 edge dynamic stiffness K (edge forces applied to the floor per edge displacement),
 - the reactions F0 that clamped edges apply to the floor under unit vertical line loads at ``y_loads``,
@@ -13,7 +13,7 @@ edges are K d + F0 p (superposition of the clamped problem and the edge motion).
 
 Edge dof order (left edge y = −b/2, then right edge y = +b/2): u (x), v (+y), w (down), φ (rotation about +x,
 counter-clockwise seen with z up, φ = −∂w/∂y). Vertical displacements and loads are positive downward
-(DESIGN.md §2).
+(docs/design.md §2).
 """
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import _checks as chk
+from . import checks as chk
 from ._floor_kernel import floor_batch
 
 EDGE_DOFS = ("u_left", "v_left", "w_left", "phi_left", "u_right", "v_right", "w_right", "phi_right")
@@ -49,7 +49,7 @@ class Floor:
         Structural loss factor η [-], in [0, 1): E* = E(1 + iη sgn ω).
     depth : float or None
         Distance of the floor mid-plane below the tunnel axis [m] (negative: above). ``None`` places the
-        edges on the shell mid-surface, d = sqrt(a² − (b/2)²) (2.126 m for the seed; DESIGN.md §3).
+        edges on the shell mid-surface, d = sqrt(a² − (b/2)²) (2.126 m for the seed; docs/design.md §3).
     junction : {"rigid", "pinned"}
         Floor-shell junction: rigid (three displacements and the rotation continuous) or pinned (no moment).
 
@@ -137,7 +137,7 @@ def floor_strip(floor: Floor, k, omega, y_loads=(), y_obs=()) -> FloorStrip:
     Notes
     -----
     Loads are line loads δ(y − y_s) e^{i(ωt − kx)} [N/m]; the plate equation is
-    D*(∂y² − k²)² w − ρhω² w = p (PHYSICS.md §3.3) and the in-plane equations those of plane stress.
+    D*(∂y² − k²)² w − ρhω² w = p (docs/theory.md §3.3) and the in-plane equations those of plane stress.
     """
     k = chk.finite_array("k", k)
     omega = chk.finite_array("omega", omega)

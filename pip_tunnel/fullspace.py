@@ -2,19 +2,19 @@
 
 A harmonic line load δ(y)δ(z) e^{i(ωt − kx)} of unit amplitude acts along the tunnel axis x; the
 displacement and stress it produces at a point (y, z) of the cross-section are the Tadeu & Kausel (2000)
-functions, written here in the compact form of PHYSICS.md §1.1,
+functions, written here in the compact form of docs/theory.md §1.1,
 
     G_ij = [k_s² g_s δ_ij + D_i D_j (g_s − g_p)] / (ρω²),     D = (−ik, ∂_y, ∂_z),
 
 with the 2.5D scalar Green's functions g_c = K_0(α_c r)/(2π) = −(i/4) H_0^(2)(k_c r). Here
-α_p = α = sqrt(k² − k_p²) and α_s = β = sqrt(k² − k_s²) are the radial wavenumbers of DESIGN.md §2
+α_p = α = sqrt(k² − k_p²) and α_s = β = sqrt(k² − k_s²) are the radial wavenumbers of docs/design.md §2
 (Re ≥ 0), and k_c = −iα_c (Im k_c ≤ 0) is the argument of the Hankel form. Writing everything with K_n
 of α_c r has two advantages: the coefficients are real, so H(−k, −ω) = conj H(k, ω) holds exactly once
 the moduli carry sgn ω; and the exponentially scaled ``scipy.special.kve`` keeps the evanescent range
 |k| > |k_s| free of overflow (the factor e^{−α r} is applied separately and may underflow to 0, which is
 the correct value to double precision).
 
-Axes: x along the tunnel, (y, z) the cross-section with y horizontal and z vertical up. PHYSICS.md §1
+Axes: x along the tunnel, (y, z) the cross-section with y horizontal and z vertical up. docs/theory.md §1
 calls the axis z and the section (x, y); its k_z is our k.
 
 Units. The load is a line load of unit amplitude [N/m] varying as e^{−ikx}, so displacements are in
@@ -23,7 +23,7 @@ response [m/N] with the transform ∫ · e^{+ikx} dx of seed Eq. 4, which adds a
 
 References
 ----------
-A. Tadeu, E. Kausel, J. Eng. Mech. ASCE 126 (2000) 1093-1097 (seed 003, ref. [16]); PHYSICS.md §1.1
+A. Tadeu, E. Kausel, J. Eng. Mech. ASCE 126 (2000) 1093-1097 (seed 003, ref. [16]); docs/theory.md §1.1
 (displacements), §1.2 (stresses), §0.1-0.2 (conventions, sgn ω damping).
 """
 from __future__ import annotations
@@ -34,15 +34,13 @@ import warnings
 import numpy as np
 from scipy import special
 
-from . import _checks as chk
+from . import checks as chk
+from .config import FULLSPACE_CANCELLATION_TOL as _CANCELLATION_TOL
 from .config import njit
 from .materials import Soil
 
 __all__ = ["fullspace_greens", "fullspace_cylindrical"]
 
-#: warn when rounding in the g_s − g_p differences (near field, static limit) may exceed this
-#: relative error of the result
-_CANCELLATION_TOL = 1e-8
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -52,7 +50,7 @@ _CANCELLATION_TOL = 1e-8
 def _section_derivative(p, a, b, c, F, n, r):
     """p-th order cross-section derivative of g (p ≤ 3) along section indices a, b, c ∈ {1, 2}.
 
-    PHYSICS.md §1.2 with q^n H_n(qr) → (2i/π) α^n K_n(α r): D_a g = −F1 n_a,
+    docs/theory.md §1.2 with q^n H_n(qr) → (2i/π) α^n K_n(α r): D_a g = −F1 n_a,
     D_aD_b g = −F1/r δ_ab + F2 n_a n_b, D_aD_bD_c g = −F3 n_a n_b n_c + F2/r (δ_ab n_c + δ_ac n_b + δ_bc n_a).
     """
     if p == 0:
@@ -161,7 +159,7 @@ def _fullspace_kernel(kx, ny, nz, r, rw2, lam, mu, Fs, Fp, G, S):
 # radial wavenumbers and radial functions (numpy: scipy.special is not available inside numba)
 # ---------------------------------------------------------------------------------------------------
 def _radial_wavenumber(k, omega, c2):
-    """sqrt(k² − κ²) with Re ≥ 0 (DESIGN.md §2), κ² = ρω²/M* for the modulus M*.
+    """sqrt(k² − κ²) with Re ≥ 0 (docs/design.md §2), κ² = ρω²/M* for the modulus M*.
 
     Without damping and inside the propagating range the root is imaginary: take i sgn(ω)|·|, so that
     k_c = −iα is positive for ω > 0 (outgoing H^(2)) and H(−k, −ω) = conj H(k, ω) holds also there.
@@ -275,15 +273,15 @@ def fullspace_greens(soil: Soil, k, omega, y, z, *, stresses: bool = False):
     Notes
     -----
     G_ij = [k_s² g_s δ_ij + D_iD_j(g_s − g_p)]/(ρω²) with D = (−ik, ∂_y, ∂_z) and g_c = K_0(α_c r)/(2π)
-    (PHYSICS.md §1.1, compact form); σ^(j)_kl = λ* δ_kl D_j g_p/(λ*+2μ*) + μ*/(ρω²)[k_s²(δ_lj D_k g_s
-    + δ_kj D_l g_s) + 2 D_kD_lD_j(g_s − g_p)] (PHYSICS.md §1.2). G is symmetric; G_xy, G_xz and the stress
+    (docs/theory.md §1.1, compact form); σ^(j)_kl = λ* δ_kl D_j g_p/(λ*+2μ*) + μ*/(ρω²)[k_s²(δ_lj D_k g_s
+    + δ_kj D_l g_s) + 2 D_kD_lD_j(g_s − g_p)] (docs/theory.md §1.2). G is symmetric; G_xy, G_xz and the stress
     terms with an odd number of x indices are odd in k, the rest even; H(−k, −ω) = conj H(k, ω).
     Warns when the receiver is so close to the source (|k_s r| ≲ 1e-4) that the g_s − g_p differences
     lose accuracy.
 
     References
     ----------
-    Tadeu & Kausel 2000 (seed 003, ref. [16]); PHYSICS.md §1.1, §1.2.
+    Tadeu & Kausel 2000 (seed 003, ref. [16]); docs/theory.md §1.1, §1.2.
     """
     func = "fullspace_greens"
     _check_soil(func, soil)
@@ -348,7 +346,7 @@ def fullspace_cylindrical(soil: Soil, k, omega, r, theta, r0=0.0, theta0=0.0):
 
     References
     ----------
-    PHYSICS.md §1.2 (tractions t_k = σ_kl n_l, rotation to (r, θ, x)); §7.1 for the sign used in fluxes.
+    docs/theory.md §1.2 (tractions t_k = σ_kl n_l, rotation to (r, θ, x)); §7.1 for the sign used in fluxes.
     """
     func = "fullspace_cylindrical"
     _check_soil(func, soil)

@@ -7,14 +7,14 @@ from pathlib import Path
 
 import numpy as np
 
-#: components of a soil receiver, in this order (PHYSICS.md §2.2; t = σ·e_r)
+#: components of a soil receiver, in this order (docs/theory.md §2.2; t = σ·e_r)
 SOIL_COMPONENTS = ("u_r", "u_theta", "u_x", "t_r", "t_theta", "t_x")
 
 CONVENTIONS = (
     "fields ~ exp(i(omega t - k x)); H(-k,-omega) = conj H(k,omega); hysteretic damping with sgn(omega); "
     "vertical rail/floor displacements and loads positive downward; soil receivers at (r, theta) with theta "
     "from the horizontal (pi/2 straight up), components (u_r, u_theta, u_x, t_r, t_theta, t_x) with "
-    "t = sigma . e_r; outward power = -1/2 Re(t . conj(i omega u)) r dtheta (DESIGN.md section 2)"
+    "t = sigma . e_r; outward power = -1/2 Re(t . conj(i omega u)) r dtheta (docs/design.md section 2)"
 )
 
 

@@ -3,7 +3,7 @@
 Per junction line e (left, right) at angle θ_e on the shell mid-surface, the generalised displacements are
 (u_r, u_θ, u_x, β) with β = (u_θ − ∂u_r/∂θ)/a the rotation about +x, and the generalised line loads
 (F_r, F_θ, F_x, M) per unit length in x. A line moment M is applied to the shell through its equivalent
-surface loads q_θ = M/a² δ(θ − θ_e), q_r = M/a² δ'(θ − θ_e) (PHYSICS.md §3.4).
+surface loads q_θ = M/a² δ(θ − θ_e), q_r = M/a² δ'(θ − θ_e) (docs/theory.md §3.4).
 
 With the ring-mode receptance H_f(n) of :meth:`PipTunnel.mode_receptance` (family f ∈ {S, A}), the loads of
 one line have modal amplitudes Q_f(n) = ε_n/(2πa) O_f(n, θ_e)ᵀ (F_r, F_θ, F_x, M) and the generalised
@@ -12,12 +12,12 @@ displacements are (u_r, u_θ, u_x, β) = Σ_{n,f} O_f(n, θ) H_f(n) Q_f(n), wher
     O_S(n, θ) = [[cos, 0, 0], [0, sin, 0], [0, 0, cos], [n sin/a, sin/a, 0]]
     O_A(n, θ) = [[sin, 0, 0], [0, cos, 0], [0, 0, sin], [−n cos/a, cos/a, 0]]     (arguments nθ)
 
-so the load matrix is the transpose of the observation matrix: the virtual-work identity of PHYSICS.md §3.4
+so the load matrix is the transpose of the observation matrix: the virtual-work identity of docs/theory.md §3.4
 holds mode by mode, and the 8×8 junction compliance J is reciprocal.
 
 Tail correction
 ---------------
-The moment-rotation terms decay like 1/n², so plain partial sums converge only like 1/N (PHYSICS.md §3.5b).
+The moment-rotation terms decay like 1/n², so plain partial sums converge only like 1/N (docs/theory.md §3.5b).
 Each term is c_n cos(nx) or s_n sin(nx) with x = θ_e − θ_e' or θ_e + θ_e' and smooth coefficient sequences;
 the last two coefficients are fitted by α/n² + β/n³ and the tail Σ_{n>N} is added in closed form
 (:mod:`pip_tunnel.ring_series`, Kummer's transformation). The remainder is O(N⁻³) relative to the 1/n² part.
@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from . import _checks as chk
+from . import checks as chk
 from . import ring_series
 from .config import njit
 

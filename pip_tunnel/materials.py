@@ -1,6 +1,6 @@
 """Soil and tunnel-lining parameters as frozen values.
 
-Damping follows DESIGN.md §2 and PHYSICS.md §0.2: hysteretic, with sgn(ω) so that
+Damping follows docs/design.md §2 and docs/theory.md §0.2: hysteretic, with sgn(ω) so that
 H(-k, -ω) = conj H(k, ω) and time signals are real, also in the moving frame where the fixed-frame
 frequency ω = ω̃ + k v changes sign across the grid.
 """
@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _checks as chk
+from . import checks as chk
 
 
 @dataclass(frozen=True)
@@ -96,7 +96,7 @@ class Soil:
         Returns
         -------
         lam, mu : ndarray(complex), shape of ``omega``
-            λ* = (λ+2μ)* − 2μ* and μ* [Pa], with sgn ω in the loss terms (PHYSICS.md §0.2).
+            λ* = (λ+2μ)* − 2μ* and μ* [Pa], with sgn ω in the loss terms (docs/theory.md §0.2).
         """
         s = np.sign(np.asarray(omega, dtype=float))
         mu = self.shear_modulus * (1.0 + 2j * self.damping_s * s)
@@ -139,7 +139,7 @@ class Tunnel:
 
     Notes
     -----
-    The soil is attached at the shell mid-surface, radius a = inner_radius + thickness/2 (DESIGN.md §3;
+    The soil is attached at the shell mid-surface, radius a = inner_radius + thickness/2 (docs/design.md §3;
     5.85 m for the seed tunnel).
 
     References

@@ -1,4 +1,4 @@
-"""The moving-frame (k, ω̃) grid of a pass-by (seed 003 §5.2, PHYSICS.md §0.3, §4.2).
+"""The moving-frame (k, ω̃) grid of a pass-by (seed 003 §5.2, docs/theory.md §0.3, §4.2).
 
 Defined in ``pip_tunnel`` (the first stage) because the Green's functions are evaluated on it; ``train``
 re-exports it.
@@ -12,12 +12,12 @@ from typing import Callable
 import numpy as np
 import scipy.fft as sfft  # through scipy.fft so that pip_tunnel.config.fft_backend (pyFFTW) applies
 
-from . import _checks as chk
+from . import checks as chk
 
 
 @dataclass(frozen=True)
 class MovingFrameGrid:
-    """(k, ω̃) sampling of the moving frame for a pass-by at x = 0 (seed 003 §5.2, PHYSICS.md §4.2).
+    """(k, ω̃) sampling of the moving frame for a pass-by at x = 0 (seed 003 §5.2, docs/theory.md §4.2).
 
     Parameters
     ----------
@@ -33,7 +33,7 @@ class MovingFrameGrid:
     With j = −N/2, …, N/2 − 1 (the ``fftshift`` order):
 
     * t_j = Δt j, x̃_j = −Δx̃ j (seed Eqs. 33-34), Δx̃ = vΔt, so that x = x̃ + vt = 0 on the diagonal;
-    * k_j = +Δk j with Δk = 2π/(NΔx̃): the sign PHYSICS.md §4.2 verified for a plain ``ifft2`` with the seed's
+    * k_j = +Δk j with Δk = 2π/(NΔx̃): the sign docs/theory.md §4.2 verified for a plain ``ifft2`` with the seed's
       kernel e^{−ikx̃}; the seed's Eq. 35 (k = −Δk j) gives 43 % error at 450 m/s;
     * ω̃_j = Δω̃ j with Δω̃ = vΔk = 2π/(NΔt) (Eq. 36), so ω̃_q + k_p v = Δω̃ (j_q + j_p).
 
@@ -55,7 +55,7 @@ class MovingFrameGrid:
 
     @classmethod
     def seed(cls, speed: float) -> "MovingFrameGrid":
-        """The grid of the seed's cases: N = 2048, Δt = 1/240 s (DESIGN.md §3)."""
+        """The grid of the seed's cases: N = 2048, Δt = 1/240 s (docs/design.md §3)."""
         return cls(2048, 1.0 / 240.0, speed)
 
     # ---- steps and vectors --------------------------------------------------------------------------
@@ -91,7 +91,7 @@ class MovingFrameGrid:
 
     @property
     def k(self) -> np.ndarray:
-        """Wavenumber k_j = +Δk j [rad/m], shape (N,) (PHYSICS.md §4.2, not seed Eq. 35)."""
+        """Wavenumber k_j = +Δk j [rad/m], shape (N,) (docs/theory.md §4.2, not seed Eq. 35)."""
         return self.dk * self.j
 
     @property

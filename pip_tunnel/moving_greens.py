@@ -1,12 +1,12 @@
 """Moving-frame Green's functions H̃(k, ω̃) = H̄(k, ω̃ + k v) of the double-deck model on a pass-by grid.
 
-Seed 003 §2.2 and §5.2; DESIGN.md §3 (N = 2048, Δt = 1/240 s); PHYSICS.md §0.3, §4.2.
+Seed 003 §2.2 and §5.2; docs/design.md §3 (N = 2048, Δt = 1/240 s); docs/theory.md §0.3, §4.2.
 
 What is evaluated (each truncation is a stated tolerance, and ``tests/test_moving_greens.py`` compares it with
 the untruncated result):
 
 - the band |ω̃| ≤ ω̃_max of the force spectrum (seed Eq. 32: ω̃_max = ω_max (1 + v/c_s));
-- half of it: H̃(−k, −ω̃) = conj H̃(k, ω̃) (real time signals, DESIGN.md §2) gives the rest;
+- half of it: H̃(−k, −ω̃) = conj H̃(k, ω̃) (real time signals, docs/design.md §2) gives the rest;
 - structural receivers (rails, floor) for |k| ≤ ``k_max`` (default: the whole grid; ``"auto"``: beyond it the
   rails see a rigid floor and the floor points are negligible, both to ``tol``, :func:`structural_k_window`);
 - soil receivers for |k| ≤ K_soil, beyond which the field at the nearest receiver radius r has decayed below
@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _checks as chk
+from . import checks as chk
 from ._moving_windows import (  # noqa: F401  (re-exported)
     QS_NODES,
     barycentric,

@@ -1,14 +1,14 @@
 """The Pipe-in-Pipe tunnel without a floor: thin Flügge shell in a full space (Forrest & Hunt 2006).
 
-Each ring mode n and family (S, A) solves (D_sh + K_cav) u = q_ext (PHYSICS.md §2.1-2.2) with D_sh the shell
+Each ring mode n and family (S, A) solves (D_sh + K_cav) u = q_ext (docs/theory.md §2.1-2.2) with D_sh the shell
 stiffness (:mod:`pip_tunnel.shell`) and K_cav the soil cavity stiffness (:mod:`pip_tunnel.cavity`), both
-attached at the shell mid-surface radius a (DESIGN.md §3). A point load (F_r, F_θ, F_x) at (a, θ0, x = 0)
-is expanded as in PHYSICS.md §2.3 and the responses are summed over n = 0..N, both families.
+attached at the shell mid-surface radius a (docs/design.md §3). A point load (F_r, F_θ, F_x) at (a, θ0, x = 0)
+is expanded as in docs/theory.md §2.3 and the responses are summed over n = 0..N, both families.
 
 Conventions: fields ∝ exp(i(ωt − kx)); components (r, θ, x) with u_r outward; θ from the horizontal
 (θ = π/2 is the crown, −π/2 the invert); family S: u_r, u_x ∝ cos nθ, u_θ ∝ sin nθ; family A: sin ↔ cos.
 Soil tractions returned by :meth:`PipTunnel.soil_response` are t = σ·e_r (the radiated power through a
-circle is −½ Re ∮ t·conj(iωu) r dθ, PHYSICS.md §7.1).
+circle is −½ Re ∮ t·conj(iωu) r dθ, docs/theory.md §7.1).
 
 Ring-mode count (``n_modes=None``)
 ----------------------------------
@@ -37,21 +37,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _checks as chk
+from . import checks as chk
+from ._cavity_kernel import _field_kernel
 from ._pip_kernel import _receptance_kernel
 from .bessel import kv_ratio_orders
-from ._cavity_kernel import _field_kernel
 from .cavity import radial_wavenumbers
-from .config import RING_MODE_TOL
+from .config import N_MODES_MAX, N_MODES_SHELL, RING_MODE_TOL
 from .materials import Soil, Tunnel
 from .shell import _shell_scalars
 
 __all__ = ["PipTunnel", "N_MODES_MAX", "N_MODES_SHELL"]
 
-#: hard cap on the automatic ring-mode count
-N_MODES_MAX = 400
-#: modes added to the wave count for responses on the shell itself (r = a) when n_modes is None
-N_MODES_SHELL = 60
 
 #: number of flat (k, ω) points processed at once in the field sums (bounds the memory of the
 #: (points, modes, family, 6, 3) intermediate to ~100 MB at 60 modes)
@@ -94,7 +90,7 @@ class PipTunnel:
 
     References
     ----------
-    Forrest & Hunt, JSV 294 (2006) 678-705; PHYSICS.md §2; seed 003 §2.1.
+    Forrest & Hunt, JSV 294 (2006) 678-705; docs/theory.md §2; seed 003 §2.1.
     """
 
     soil: Soil
@@ -186,7 +182,7 @@ class PipTunnel:
         return out
 
     def _load(self, theta0: float, n_max: int) -> np.ndarray:
-        """Load coefficients ε_n c_i^f(nθ0) / (2πa), shape (2, n_max+1, 3) (PHYSICS.md §2.3)."""
+        """Load coefficients ε_n c_i^f(nθ0) / (2πa), shape (2, n_max+1, 3) (docs/theory.md §2.3)."""
         n = np.arange(n_max + 1)
         eps = np.where(n == 0, 1.0, 2.0)
         return _angular(n, np.asarray(theta0, float))[...] * (eps[None, :, None] / (2.0 * np.pi * self.radius))
@@ -213,7 +209,7 @@ class PipTunnel:
 
         References
         ----------
-        PHYSICS.md §2.1-2.2 (ring-mode equation (D_sh + K_cav) u = q_ext).
+        docs/theory.md §2.1-2.2 (ring-mode equation (D_sh + K_cav) u = q_ext).
         """
         shape, kf, wf = self._kw("mode_receptance", k, omega)
         n_max = self._count(self.radius, wf, n_modes, "mode_receptance")
@@ -246,7 +242,7 @@ class PipTunnel:
 
         References
         ----------
-        PHYSICS.md §2.3 (load expansion), §2.1-2.2.
+        docs/theory.md §2.3 (load expansion), §2.1-2.2.
         """
         theta0 = chk.finite("PipTunnel.shell_response theta0", theta0)
         theta = np.atleast_1d(chk.finite_array("PipTunnel.shell_response theta", theta))
@@ -291,7 +287,7 @@ class PipTunnel:
 
         References
         ----------
-        PHYSICS.md §2.2-2.3; the field per unit wall displacement is :func:`pip_tunnel.cavity.cavity_field`.
+        docs/theory.md §2.2-2.3; the field per unit wall displacement is :func:`pip_tunnel.cavity.cavity_field`.
         """
         a = self.radius
         theta0 = chk.finite("PipTunnel.soil_response theta0", theta0)

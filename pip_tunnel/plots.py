@@ -1,7 +1,7 @@
 """Matplotlib figures of the PiP results, built without pyplot (safe under the Agg backend and in threads).
 
 Every function returns a :class:`matplotlib.figure.Figure`; save it with ``fig.savefig(path)``. Axes carry
-units and, for levels, the dB reference (PHYSICS.md §9: velocity Green's functions in dB re 1 m N⁻¹ s⁻¹,
+units and, for levels, the dB reference (docs/theory.md §9: velocity Green's functions in dB re 1 m N⁻¹ s⁻¹,
 as in seed 003 Fig. 15; power in dB re 1 W).
 """
 from __future__ import annotations
@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from . import _checks as chk
+from . import checks as chk
 
 __all__ = ["plot_wavenumber_map", "plot_mobility", "plot_power_balance"]
 

@@ -1,9 +1,9 @@
 """Wavenumber-frequency maps of the soil response with moving-load lines (seed 003 Fig. 15).
 
 Built without pyplot (safe under the Agg backend and in threads); every function returns a
-:class:`matplotlib.figure.Figure`. The maps show |iω H_ur| in dB re 1 m² N⁻¹ s⁻¹ (the 2.5D unit; seed 003 Fig. 15 writes m N⁻¹ s⁻¹; PHYSICS.md §9, seed 003
+:class:`matplotlib.figure.Figure`. The maps show |iω H_ur| in dB re 1 m² N⁻¹ s⁻¹ (the 2.5D unit; seed 003 Fig. 15 writes m N⁻¹ s⁻¹; docs/theory.md §9, seed 003
 Fig. 15) over (k, f) in the fixed frame. The lines of constant moving-frame frequency ω̃ are ω = ω̃ + k v
-(DESIGN.md §2, PHYSICS.md §4.1): a load of frequency ω̃ moving at v excites the waves where its line
+(docs/design.md §2, docs/theory.md §4.1): a load of frequency ω̃ moving at v excites the waves where its line
 crosses the dispersion curves. The soil's body-wave lines ω = c|k| bound the radiating region (|k| < ω/c).
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ import math
 import numpy as np
 from matplotlib.figure import Figure
 
-from . import _checks as chk
+from . import checks as chk
 
 __all__ = ["velocity_level_db", "plot_dispersion_maps", "DB_REF_LABEL"]
 

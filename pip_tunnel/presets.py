@@ -16,10 +16,10 @@ SEED_TUNNEL = Tunnel(young=50e9, poisson=0.175, density=3000.0, thickness=0.4, i
 SEED_RAIL = Rail(young=207e9, density=7850.0, area=6.93e-3, inertia=23.5e-6)
 #: Seed 003 Table 5
 SEED_FASTENER = Fastener(stiffness=20e6, damping=10e3)
-#: Rails 1.5 m apart, centred on the floor (DESIGN.md §3)
+#: Rails 1.5 m apart, centred on the floor (docs/design.md §3)
 SEED_TRACK = Track(rail=SEED_RAIL, fastener=SEED_FASTENER, gauge=1.5, centre=0.0)
 
-#: Seed 003 Table 3 (the floor spans between its junction lines on the shell mid-surface, DESIGN.md §3)
+#: Seed 003 Table 3 (the floor spans between its junction lines on the shell mid-surface, docs/design.md §3)
 SEED_FLOOR = Floor(young=30e9, poisson=0.175, density=3000.0, thickness=0.5, width=10.9)
 
 #: The four cases of seed 003 §5.4: soil and train speed [m/s]

@@ -1,6 +1,6 @@
 """Closed-form trigonometric series used as Kummer tails of slowly converging ring-mode sums.
 
-For x in [0, 2π] (PHYSICS.md §3.5b asks for a tail correction of the junction's moment-rotation series,
+For x in [0, 2π] (docs/theory.md §3.5b asks for a tail correction of the junction's moment-rotation series,
 whose terms decay like 1/n²):
 
 - C2(x) = Σ_{n≥1} cos(nx)/n² = π²/6 − πx/2 + x²/4                      (Bernoulli polynomial)

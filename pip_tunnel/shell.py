@@ -3,15 +3,15 @@
 The lining is a thin shell of mean radius a, thickness h, with complex Young's modulus
 E* = E(1 + iη sgn ω). For one ring mode n and one family, the surface load per unit mid-surface area
 (q_r, q_θ, q_x) and the mid-surface displacement (u_r, u_θ, u_x) are related by the 3×3 matrix
-D_sh (PHYSICS.md §2.1):
+D_sh (docs/theory.md §2.1):
 
     D_sh = E* h / ((1 − ν²) a²) · L_stiff(n, k) − ρ h ω² I,
 
-where L_stiff is the Flügge matrix L of PHYSICS.md §2.1 without its −Ω² diagonal (the inertia is kept
-outside so that only the stiffness carries the loss factor). PHYSICS.md writes L in the order
+where L_stiff is the Flügge matrix L of docs/theory.md §2.1 without its −Ω² diagonal (the inertia is kept
+outside so that only the stiffness carries the loss factor). docs/theory.md writes L in the order
 (U, V, W) = (x, θ, r); here every matrix is in the order (r, θ, x) and u_r = W is outward.
 
-Families (DESIGN.md, PHYSICS.md §2.2): S (index 0): u_r, u_x ∝ cos nθ, u_θ ∝ sin nθ; A (index 1):
+Families (docs/design.md, docs/theory.md §2.2): S (index 0): u_r, u_x ∝ cos nθ, u_θ ∝ sin nθ; A (index 1):
 u_r, u_x ∝ sin nθ, u_θ ∝ cos nθ, all amplitudes with a plus sign. Family A is family S with n → −n,
 so the per-mode function takes a signed order m = +n (S) or m = −n (A).
 
@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _checks as chk
+from . import checks as chk
 from .config import njit
 from .materials import Tunnel
 
@@ -38,7 +38,7 @@ __all__ = ["shell_stiffness"]
 
 @njit
 def _shell_entries(m, k, omega, young, eta, nu, rho, h, a):
-    """Six independent entries of D_sh for signed ring order m (PHYSICS.md §2.1, reordered to (r, θ, x))."""
+    """Six independent entries of D_sh for signed ring order m (docs/theory.md §2.1, reordered to (r, θ, x))."""
     if omega > 0.0:
         e_c = young * (1.0 + 1j * eta)
     elif omega < 0.0:
@@ -51,7 +51,7 @@ def _shell_entries(m, k, omega, young, eta, nu, rho, h, a):
     ak = a * k
     ak2 = ak * ak
     m2 = m * m
-    # L_stiff entries in (U, V, W) = (x, θ, r) order, PHYSICS.md §2.1
+    # L_stiff entries in (U, V, W) = (x, θ, r) order, docs/theory.md §2.1
     l11 = ak2 + 0.5 * (1.0 + kk) * (1.0 - nu) * m2
     l12 = 0.5j * (1.0 + nu) * ak * m
     l13 = 1j * (nu * ak + kk * ak2 * ak - 0.5 * kk * (1.0 - nu) * ak * m2)
@@ -87,7 +87,7 @@ def _shell_kernel(n, k, omega, young, eta, nu, rho, h, a, out):
 
 
 def _shell_scalars(tunnel: Tunnel) -> tuple:
-    """(E, η, ν, ρ, h, a) as plain floats for the kernels; a is the mean radius (DESIGN.md §3)."""
+    """(E, η, ν, ρ, h, a) as plain floats for the kernels; a is the mean radius (docs/design.md §3)."""
     return (
         float(tunnel.young),
         float(tunnel.loss_factor),
@@ -141,7 +141,7 @@ def shell_stiffness(tunnel: Tunnel, n, k, omega) -> np.ndarray:
 
     References
     ----------
-    PHYSICS.md §2.1 (Flügge equations as in Leissa 1973, ring-mode matrix L); Forrest & Hunt 2006.
+    docs/theory.md §2.1 (Flügge equations as in Leissa 1973, ring-mode matrix L); Forrest & Hunt 2006.
     """
     n = ring_orders("shell_stiffness n", n)
     k = chk.finite_array("shell_stiffness k", k)

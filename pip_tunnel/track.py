@@ -1,9 +1,9 @@
-"""Rails on continuous fasteners: parameters (seed 003 Tables 4-5, PHYSICS.md §3.1-3.2)."""
+"""Rails on continuous fasteners: parameters (seed 003 Tables 4-5, docs/theory.md §3.1-3.2)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import _checks as chk
+from . import checks as chk
 
 
 @dataclass(frozen=True)
@@ -117,7 +117,7 @@ class Track:
     def critical_speed(self) -> float:
         """Undamped critical speed of the rail on a rigid-based fastener layer, (4 k_f EI / m²)^{1/4} [m/s].
 
-        PHYSICS.md §4.3 (602.2 m/s for the seed rail).
+        docs/theory.md §4.3 (602.2 m/s for the seed rail).
         """
         m = self.rail.mass_per_length
         return (4.0 * self.fastener.stiffness * self.rail.bending_stiffness / m**2) ** 0.25

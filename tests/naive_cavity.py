@@ -2,7 +2,7 @@
 
 Independent of the kernels in three ways: Bessel values and derivatives straight from
 ``scipy.special.kvp/ivp`` (orders n, derivatives 1 and 2) instead of Z_{n+1} and the Bessel equation;
-family A built from m = −n in the potential formulas (PHYSICS.md §2.2) instead of the D = diag(1,−1,1)
+family A built from m = −n in the potential formulas (docs/theory.md §2.2) instead of the D = diag(1,−1,1)
 similarity; and ``np.linalg.solve`` instead of adjugates. Unscaled Bessel functions: use moderate |z|.
 """
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """Plain-NumPy twin of ``pip_tunnel.fullspace``: the Hankel form of Tadeu & Kausel, written out.
 
 Independent of the package's route on purpose: displacements from the explicit component formulas of
-PHYSICS.md §1.1 (H^(2)_n with Im k_c ≤ 0, section axes (x_T, y_T) = our (y, z), axis z_T = our x), stresses
-from the derivative formulas of PHYSICS.md §1.2 assembled with ``einsum`` and the projector trick
+docs/theory.md §1.1 (H^(2)_n with Im k_c ≤ 0, section axes (x_T, y_T) = our (y, z), axis z_T = our x), stresses
+from the derivative formulas of docs/theory.md §1.2 assembled with ``einsum`` and the projector trick
 (x-derivatives as −ik times e_x). Valid for damped soils (the Im ≤ 0 branch rule is then unambiguous)
 and moderate |k| r (unscaled Hankel functions).
 """
@@ -34,7 +34,7 @@ def naive_greens(soil, k, omega, y, z):
     def B(n):
         return kb**n * H(n, kb) - ka**n * H(n, ka)
 
-    # PHYSICS.md §1.1, Tadeu-Kausel axes: xT = y, yT = z, zT = x
+    # docs/theory.md §1.1, Tadeu-Kausel axes: xT = y, yT = z, zT = x
     xT, yT = y, z
     GT = np.empty(k.shape + (3, 3), dtype=complex)
     GT[..., 0, 0] = A * (ks2 * H(0, kb) - B(1) / r + xT**2 / r**2 * B(2))
@@ -46,7 +46,7 @@ def naive_greens(soil, k, omega, y, z):
     perm = [2, 0, 1]  # our index i -> Tadeu-Kausel index
     G = GT[..., perm, :][..., :, perm]
 
-    # PHYSICS.md §1.2 derivatives, embedded in 3D with e_x and the section projector P
+    # docs/theory.md §1.2 derivatives, embedded in 3D with e_x and the section projector P
     nvec = np.stack([np.zeros_like(y), y / r, z / r], -1)
     P = np.diag([0.0, 1.0, 1.0])
     ex = np.array([1.0, 0.0, 0.0])

@@ -3,7 +3,7 @@
 Independent of the kernel in that family A is built from its own matrices (the twins construct it from
 m = −n, not by the diag(1, −1, 1) similarity), the cavity stiffness comes from the plain-scipy twin
 ``tests.naive_cavity`` (kvp Bessel derivatives; moderate |z| only) and the shell from ``tests.naive_shell``
-(PHYSICS.md §2.1 as printed). At n = 0 the identically vanishing components (family S: θ; family A: r, x)
+(docs/theory.md §2.1 as printed). At n = 0 the identically vanishing components (family S: θ; family A: r, x)
 are replaced by an identity before inverting and zeroed afterwards.
 """
 from __future__ import annotations

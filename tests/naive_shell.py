@@ -1,4 +1,4 @@
-"""NumPy twin of pip_tunnel.shell: the Flügge ring-mode matrix of PHYSICS.md §2.1 written as printed there.
+"""NumPy twin of pip_tunnel.shell: the Flügge ring-mode matrix of docs/theory.md §2.1 written as printed there.
 
 L is built in the printed (U, V, W) = (x, θ, r) order with Ω² = ρ(1−ν²)a²ω²/E*, L31 and L21 written from the
 operator (row 3: ν a u_x − k a³ u_xxx + k(1−ν)a/2 u_xθθ with ∂x → −ik), then permuted to (r, θ, x).

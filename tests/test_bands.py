@@ -7,7 +7,7 @@ import pytest
 from tests import naive_bands
 from train import bands as bd
 
-# PHYSICS.md §9 [V]: ISO 266 nominal values and exact centres, x = -30..-6 (1-250 Hz)
+# docs/theory.md §9 [V]: ISO 266 nominal values and exact centres, x = -30..-6 (1-250 Hz)
 NOMINAL = [1, 1.25, 1.6, 2, 2.5, 3.15, 4, 5, 6.3, 8, 10, 12.5, 16, 20, 25, 31.5, 40, 50, 63, 80, 100, 125, 160, 200, 250]
 EXACT = [1.0000, 1.2589, 1.5849, 1.9953, 2.5119, 3.1623, 3.9811, 5.0119, 6.3096, 7.9433, 10.000, 12.589, 15.849,
          19.953, 25.119, 31.623, 39.811, 50.119, 63.096, 79.433, 100.00, 125.89, 158.49, 199.53, 251.19]
@@ -15,7 +15,7 @@ EXACT = [1.0000, 1.2589, 1.5849, 1.9953, 2.5119, 3.1623, 3.9811, 5.0119, 6.3096,
 
 @pytest.mark.validation
 def test_third_octave_centres_table():
-    """PHYSICS.md §9 table (IEC 61260-1:2014 base 10, ISO 266 labels), to the 5 significant digits quoted."""
+    """docs/theory.md §9 table (IEC 61260-1:2014 base 10, ISO 266 labels), to the 5 significant digits quoted."""
     b = bd.third_octave_bands(1.0, 250.0)
     np.testing.assert_array_equal(b.index, np.arange(-30, -5))
     np.testing.assert_allclose(b.centres, EXACT, rtol=5e-5)
@@ -26,7 +26,7 @@ def test_third_octave_centres_table():
 
 @pytest.mark.validation
 def test_31_5_hz_band_edges():
-    """PHYSICS.md §9: the 31.5 Hz band is 28.184-35.481 Hz; f1,2 = f_m 10^{∓1/20} (IEC 61260-1:2014 Eq. 4)."""
+    """docs/theory.md §9: the 31.5 Hz band is 28.184-35.481 Hz; f1,2 = f_m 10^{∓1/20} (IEC 61260-1:2014 Eq. 4)."""
     b = bd.third_octave_bands(31.5, 31.5)
     assert len(b) == 1
     assert round(float(b.lower[0]), 3) == 28.184 and round(float(b.upper[0]), 3) == 35.481
@@ -88,7 +88,7 @@ def test_uncovered_bands_warn_and_nan():
 
 @pytest.mark.validation
 def test_db_references():
-    """PHYSICS.md §9 [V]: L re 1e-8 m/s = VdB + 8.10 dB, L re 1e-9 m/s = VdB + 28.10 dB; round trips exact."""
+    """docs/theory.md §9 [V]: L re 1e-8 m/s = VdB + 8.10 dB, L re 1e-9 m/s = VdB + 28.10 dB; round trips exact."""
     assert float(bd.vdb_to_db(70.0)) == pytest.approx(78.10, abs=0.005)
     assert float(bd.vdb_to_db(70.0, bd.REF_VELOCITY_1E9)) == pytest.approx(98.10, abs=0.005)
     assert float(bd.db_to_vdb(bd.vdb_to_db(65.0))) == pytest.approx(65.0, abs=1e-12)

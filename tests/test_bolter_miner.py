@@ -251,7 +251,7 @@ def test_small_ga_finds_grid_optimum():
 @pytest.mark.validation
 def test_table7_ga_tuning_vs_den_hartog():
     """Full GA (50 x 150, seeded) for the masses of Table 7. The optimum tuning frequency sqrt(k/m)/2π lies
-    within 3 % of Den Hartog's f_1/(1+μ) on the kinetic-energy-equivalent SDOF of mode 1 (PHYSICS.md §8,
+    within 3 % of Den Hartog's f_1/(1+μ) on the kinetic-energy-equivalent SDOF of mode 1 (docs/theory.md §8,
     m_eq = 1/(a·φ_1)² = 2.98e4 kg): measured +0.5 ... +1.9 %, the J2 term and the damped multi-mode
     primary shifting it up. Paper: 4.04-4.08 Hz; ours 3.83-3.96 Hz. The paper's J1 = 0.64-0.78 are not
     reproduced (ours 0.06-0.12); see validation/lumped_seed002.py."""

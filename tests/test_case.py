@@ -46,7 +46,7 @@ def test_eight_axle_peaks_in_rail_velocity():
 def test_rail_velocity_grows_with_speed():
     """Seed 003 §5.3, Fig. 8: 'the vertical rail velocity of the rail grows by increasing the train speed'. Mean
     over three seeds of the RMS rail velocity during the passage, 20 vs 25 m/s (the FRA spectrum in time scales
-    like v³ at high frequency, PHYSICS.md §6)."""
+    like v³ at high frequency, docs/theory.md §6)."""
     rms = {}
     for v in (20.0, 25.0):
         vals = []

@@ -30,8 +30,8 @@ from tests.naive_cavity import (
     solid_cylinder_stiffness_naive,
 )
 
-HARD = Soil(550e6, 0.3, 2000.0, 0.03, 0.03)  # anchors/README.md §1
-PIP = Soil(550e6, 0.44, 2000.0, 0.05, 0.05)  # standard PiP soil, PHYSICS.md §2.4, damping of the §2.2 table
+HARD = Soil(550e6, 0.3, 2000.0, 0.03, 0.03)  # tests/data/README.md §1
+PIP = Soil(550e6, 0.44, 2000.0, 0.05, 0.05)  # standard PiP soil, docs/theory.md §2.4, damping of the §2.2 table
 A_SEED = 5.85
 D = np.diag([1.0, -1.0, 1.0])
 
@@ -54,7 +54,7 @@ def _anchor(anchors_dir):
 
 @pytest.mark.validation
 def test_anchor_cavity_compliance(anchors_dir):
-    """anchors/cavity_compliance_hard_r585.csv (ge84daz/Thesis, Octave, H^(1) potentials): all 96 rows, all
+    """tests/data/cavity_compliance_hard_r585.csv (ge84daz/Thesis, Octave, H^(1) potentials): all 96 rows, all
     9 entries of family S, max|ΔC|/max|C| ≤ 1e-9 per matrix (measured 4.5e-13)."""
     n, k, omega, ref = _anchor(anchors_dir)
     assert n.size == 96
@@ -65,7 +65,7 @@ def test_anchor_cavity_compliance(anchors_dir):
 
 @pytest.mark.validation
 def test_anchor_symmetries(anchors_dir):
-    """anchors/README.md §1: C_rt = C_tr, C_rx = −C_xr, C_tx = −C_xt, Im C_ii < 0 (ω > 0, passive), both families;
+    """tests/data/README.md §1: C_rt = C_tr, C_rx = −C_xr, C_tx = −C_xt, Im C_ii < 0 (ω > 0, passive), both families;
     family A = D C_S D with D = diag(1, −1, 1) for n ≥ 1 (rotation by π/2n)."""
     n, k, omega, _ = _anchor(anchors_dir)
     C = cavity_compliance(HARD, A_SEED, n, k, omega)
@@ -94,7 +94,7 @@ def test_anchor_symmetries(anchors_dir):
 @pytest.mark.parametrize("k", [0.0, 0.3, -1.2, 4.0])
 @pytest.mark.parametrize("f", [2.0, 31.5, -80.0])
 def test_torsion_closed_form(k, f):
-    """PHYSICS.md §2.2: n = 0 torsion σ_rθ/u_θ = −μβK_2(βa)/K_1(βa); the traction applied to the soil is
+    """docs/theory.md §2.2: n = 0 torsion σ_rθ/u_θ = −μβK_2(βa)/K_1(βa); the traction applied to the soil is
     −σ_rθ, so K_θθ = +μ*βK_2(βa)/K_1(βa) (family A; family S carries the same entry) to 1e-13."""
     omega = 2 * np.pi * f
     K = cavity_stiffness(HARD, A_SEED, 0, k, omega)
@@ -137,7 +137,7 @@ def test_finite_static_limit_k_nonzero():
 # soil-filled cavity = full space
 # --------------------------------------------------------------------------------------------------
 
-#: PHYSICS.md §2.2 table: max relative error of the displacements at r = 5 m, θ = 0.7 (a = 3 m, 50 Hz, k = 0.3)
+#: docs/theory.md §2.2 table: max relative error of the displacements at r = 5 m, θ = 0.7 (a = 3 m, 50 Hz, k = 0.3)
 _TABLE = {  # load: {modes: error}
     0: {5: 1.9e-1, 10: 5.0e-3, 20: 2.8e-5},  # radial
     2: {5: 1.3e-1, 10: 1.1e-3, 20: 3.4e-6},  # axial
@@ -148,7 +148,7 @@ _TABLE = {  # load: {modes: error}
 def _filled_cavity_terms(soil, a, f, k, r, theta, theta0, n_modes):
     """Ring-mode terms of the response at (r, θ) to unit point loads (e_r, e_θ, e_x at the source) on r = a.
 
-    Load (F/a) δ(θ − θ0) δ(x) expanded as PHYSICS.md §2.3; wall displacement (K_cyl + K_cav)⁻¹ Q; field
+    Load (F/a) δ(θ − θ0) δ(x) expanded as docs/theory.md §2.3; wall displacement (K_cyl + K_cav)⁻¹ Q; field
     outside by cavity_field. Returns terms of shape (n_modes, 6, 3)."""
     w = 2 * np.pi * f
     n = np.arange(n_modes)
@@ -172,9 +172,9 @@ def _filled_cavity_terms(soil, a, f, k, r, theta, theta0, n_modes):
 
 @pytest.mark.validation
 def test_soil_filled_cavity_reproduces_fullspace():
-    """PHYSICS.md §2.2 cross-check: I_n cylinder + K_n cavity under a point load on r = a = 3 m (θ0 = 0),
+    """docs/theory.md §2.2 cross-check: I_n cylinder + K_n cavity under a point load on r = a = 3 m (θ0 = 0),
     response at r = 5 m, θ = 0.7, 50 Hz, k = 0.3, standard PiP soil with ξ = 0.05, against
-    fullspace_cylindrical (Tadeu & Kausel, PHYSICS.md §1).
+    fullspace_cylindrical (Tadeu & Kausel, docs/theory.md §1).
 
     60 modes: displacements and tractions ≤ 1e-8 (measured ≤ 1.2e-12). Convergence of the displacement
     error with 5, 10, 20 modes reproduces the PHYSICS table within 10 % (measured 1.9e-1/5.0e-3/2.8e-5 radial,
@@ -223,7 +223,7 @@ def _random_points(seed, size, fmin=5.0, fmax=100.0, nmax=15):
 
 
 def test_conjugate_symmetry():
-    """DESIGN.md §2 / PHYSICS.md §0.2: H(−k, −ω) = conj H(k, ω) for stiffness, compliance and fields (exact up
+    """docs/design.md §2 / docs/theory.md §0.2: H(−k, −ω) = conj H(k, ω) for stiffness, compliance and fields (exact up
     to rounding, ≤ 1e-13)."""
     n, k, w, rng = _random_points(3, 50)
     r = A_SEED + rng.uniform(0, 20, 50)
@@ -263,7 +263,7 @@ def test_passive_radiation_damping_undamped_soil():
     """Undamped soil, ω > 0, propagating range (|k| < k_s): energy leaves through the outgoing waves, so the
     dissipation matrix (K − K^H)/2i of the cavity is positive semidefinite (eigenvalues ≥ −1e-12 max|K|) and
     nonzero; the closed, undamped solid cylinder is conservative: K_cyl Hermitian for real k (as the Flügge
-    shell matrix, PHYSICS.md §2.1), to 1e-12."""
+    shell matrix, docs/theory.md §2.1), to 1e-12."""
     soil = Soil(550e6, 0.3, 2000.0)
     n = np.arange(8)[:, None]
     k = np.array([0.0, 0.1, 0.3])

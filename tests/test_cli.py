@@ -98,7 +98,7 @@ class _Sink:
 
 @pytest.mark.validation
 def test_energy_check_in_quick_run(quick_run):
-    """Energy balance (PHYSICS.md §7.1; DESIGN.md §4 'coupled model'): the lining is undamped, so the input
+    """Energy balance (docs/theory.md §7.1; docs/design.md §4 'coupled model'): the lining is undamped, so the input
     power equals the flux through r = a, and the flux through r = 12 m is smaller by the power dissipated in
     the damped soil annulus: 0 < P_rad / P_in ≤ 1 (passivity), up to the quadrature error estimate.
     The deficit is large for the seed soil (ξ = 0.03): measured 0.421, 0.760, 0.622, 0.525 at 1, 27.3, 53.7,
@@ -117,7 +117,7 @@ def test_energy_check_in_quick_run(quick_run):
 
 @pytest.mark.validation
 def test_energy_balance_undamped_limit(tmp_path):
-    """Undamped limit of the energy balance (PHYSICS.md §7.3, DESIGN.md §4 'energy flow'): with a lightly
+    """Undamped limit of the energy balance (docs/theory.md §7.3, docs/design.md §4 'energy flow'): with a lightly
     damped soil the deficit 1 - P_rad/P_in is proportional to ξ (dissipation in the annulus a < r < 12 m),
     so its Richardson extrapolation 2 d(ξ) - d(2ξ) to ξ = 0 must vanish. Measured at 5 and 40 Hz:
     d(1e-4) = 1.566e-3, 1.263e-3; extrapolated deficit 5e-6, 2e-6. Bound: 5e-5 (quadrature ~1e-6)."""
@@ -135,7 +135,7 @@ def test_energy_balance_undamped_limit(tmp_path):
 
 @pytest.mark.validation
 def test_x0_integrals_against_dense_trapezoid():
-    """Quadrature of u(x=0) = (1/2π)∫H dk (PHYSICS.md §0.1): the graded Gauss panels on k ≥ 0 (evenness
+    """Quadrature of u(x=0) = (1/2π)∫H dk (docs/theory.md §0.1): the graded Gauss panels on k ≥ 0 (evenness
     used) agree with a plain trapezoid over the whole line [-K, K] on a dense uniform grid (which assumes no
     symmetry), at the soil receivers and at the drive point (same truncation K, N on the shell).
     Measured at 40 Hz: 2-4e-10 (soil), 1.6e-9 (shell); tolerance 1e-7."""
@@ -160,7 +160,7 @@ def test_x0_integrals_against_dense_trapezoid():
 
 def test_integrands_even_in_k():
     """The k ≥ 0 folding assumes u_r, u_θ, t_r, t_θ even and u_x, t_x odd in k for a load in the symmetry
-    plane x = 0 (PHYSICS.md §1.3 pattern: xz/yz terms odd)."""
+    plane x = 0 (docs/theory.md §1.3 pattern: xz/yz terms odd)."""
     model = PointLoadConfig().model()
     k = np.array([0.2, 0.9, 2.0])
     w = 2 * np.pi * 30.0
@@ -172,7 +172,7 @@ def test_integrands_even_in_k():
 
 def test_drive_point_truncation_estimate():
     """The drive-point k-range and ring-order truncation neglects about 1/(4πDR²) (Kirchhoff-plate tail,
-    PHYSICS.md §2.1 asymptote, module docstring of pip_tunnel._point_load). Raising (K, N) from (20, 120)
+    docs/theory.md §2.1 asymptote, module docstring of pip_tunnel._point_load). Raising (K, N) from (20, 120)
     to (40, 240) must change u_shell by that predicted difference within 30 %. Measured at 40 Hz:
     4.31e-13 m/N vs 5.42e-13 predicted (the asymptote ignores the soil and membrane stiffness, so it
     overestimates); the change is 1.1e-3 of |u_shell|."""

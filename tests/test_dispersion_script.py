@@ -1,4 +1,4 @@
-"""validation/dispersion.py and its helpers: 2D floor modes (PHYSICS.md §3.5b) and a quick Fig. 15 map."""
+"""validation/dispersion.py and its helpers: 2D floor modes (docs/theory.md §3.5b) and a quick Fig. 15 map."""
 from __future__ import annotations
 
 import importlib.util
@@ -81,7 +81,7 @@ def test_argument_checks(seed_decoupled):
     ("pinned", (("S", 6.10), ("A", 24.35), ("S", 54.96)), (0.05, 0.05, 0.05)),
 ])
 def test_floor_modes_2d_physics_table(seed_decoupled, junction, expected, tol):
-    """PHYSICS.md §3.5b: independent plane-strain calculation (rails decoupled) of the coupled floor modes
+    """docs/theory.md §3.5b: independent plane-strain calculation (rails decoupled) of the coupled floor modes
     of the seed model in hard soil, k = 0: rigid S1 11.95, A1 33.38, S2 67.6 Hz; pinned S1 6.10, A1 24.35,
     S2 54.96 Hz, labels S, A, S (the reverse of seed 003 §5.4). Tolerances as in the brief (0.05 Hz; 0.1 Hz
     for the rigid S2, quoted to 0.1 Hz in PHYSICS)."""
@@ -95,7 +95,7 @@ def test_floor_modes_2d_physics_table(seed_decoupled, junction, expected, tol):
 
 @pytest.mark.validation
 def test_rigid_damping_ratios(seed_decoupled):
-    """PHYSICS.md §3.5b: rigid junction ζ = 2.5 % (S1), 5.7 % (A1), 7.5 % (S2), quoted to 0.1 %
+    """docs/theory.md §3.5b: rigid junction ζ = 2.5 % (S1), 5.7 % (A1), 7.5 % (S2), quoted to 0.1 %
     (tolerance 0.1 % for S1, A1; 0.3 % for S2, whose pole sits beside a strongly damped one)."""
     modes = floor_modes_2d(seed_decoupled, 80.0)
     for (_, _, z), z_ref, t in zip(modes, (0.025, 0.057, 0.075), (0.001, 0.001, 0.003)):

@@ -29,7 +29,7 @@ def _powers(model, k, omega, source, radii):
     """Input power of a unit load at `source`, outward flux through soil circles and fastener dissipation
     [W per unit length for one (k, ω)], all from the model's own Green's functions.
 
-    P_in = ½ Re(F conj(iωU)); flux = −½ Re ∮ (σ·e_r)·conj(iωu) r dθ (PHYSICS.md §7.1, DESIGN.md §2);
+    P_in = ½ Re(F conj(iωU)); flux = −½ Re ∮ (σ·e_r)·conj(iωu) r dθ (docs/theory.md §7.1, docs/design.md §2);
     fastener dissipation = ½ ω c_f |U_rail − W_floor(y_rail)|² per rail (viscous dashpot)."""
     ys = model.track.rail_positions
     recs = ["rail1", "rail2", ("floor", ys[0]), ("floor", ys[1])]
@@ -51,7 +51,7 @@ def _powers(model, k, omega, source, radii):
 @pytest.mark.parametrize("junction", ["rigid", "pinned"])
 @pytest.mark.parametrize("k,f", [(0.0, 20.0), (0.3, 30.0), (0.5, 50.0)])
 def test_energy_balance_line_loads(junction, k, f):
-    """Issue 3 / DESIGN.md §4: lossless structure, soil damping 1e-6. The power a unit rail load puts in
+    """Issue 3 / docs/design.md §4: lossless structure, soil damping 1e-6. The power a unit rail load puts in
     equals the outward flux through the cavity wall (to 1e-6: nothing is lost in between) and through soil
     circles at 8 m and 20 m (≤ 1e-4; the small remaining deficit, ~2e-5 at 20 m, is the soil's own 1e-6
     damping and grows linearly with distance)."""
@@ -66,7 +66,7 @@ def test_energy_balance_line_loads(junction, k, f):
 
 @pytest.mark.validation
 def test_energy_balance_with_fastener_damping():
-    """With the seed's fastener dashpots (10 kN s/m²): input = flux + fastener dissipation (DESIGN.md §4)."""
+    """With the seed's fastener dashpots (10 kN s/m²): input = flux + fastener dissipation (docs/design.md §4)."""
     m = _lossless(BASE, "rigid", fastener_damping=BASE.track.fastener.damping)
     w = 2 * np.pi * 35.0
     p_in, (f_a, f12), diss = _powers(m, 0.25, w, "rail2", (m.radius, 12.0))
@@ -161,7 +161,7 @@ def test_reciprocity_and_mirror_symmetry():
 
 
 def test_conjugate_symmetry_and_static_limit():
-    """H(−k, −ω) = conj H(k, ω) (sgn ω damping, DESIGN.md §2); at ω = 0 (k ≠ 0) the response is finite,
+    """H(−k, −ω) = conj H(k, ω) (sgn ω damping, docs/design.md §2); at ω = 0 (k ≠ 0) the response is finite,
     real in time (undamped moduli, sgn 0 = 0: in-plane components real, axial ones imaginary) and continuous with that of the undamped model at small ω."""
     m = BASE
     k = np.array([0.3, -0.8, 2.0])

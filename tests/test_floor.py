@@ -56,7 +56,7 @@ def _det_rotation_block(f):
 def test_clamped_strip_frequencies():
     """Clamped edges, k = 0: poles of the clamped receptance are the clamped-clamped strip-beam frequencies.
 
-    Source: PHYSICS.md §3.5/§3.5b (13.894, 38.300, 75.083 Hz) and the Euler-Bernoulli closed form
+    Source: docs/theory.md §3.5/§3.5b (13.894, 38.300, 75.083 Hz) and the Euler-Bernoulli closed form
     f = (βb)²/(2π b²) sqrt(D/ρh) with βb = 4.730041, 7.853205, 10.995608.
     """
     roots = _roots(_inverse_entry("G", 0), 1.0, 80.0)
@@ -68,7 +68,7 @@ def test_clamped_strip_frequencies():
 
 @pytest.mark.validation
 def test_simply_supported_strip_frequencies():
-    """w = 0 and M = 0 at both edges, k = 0: zeros of det K_φφ. PHYSICS.md §3.5 (6.129, 24.517, 55.162 Hz)
+    """w = 0 and M = 0 at both edges, k = 0: zeros of det K_φφ. docs/theory.md §3.5 (6.129, 24.517, 55.162 Hz)
     and the closed form f = (nπ)²/(2π b²) sqrt(D/ρh)."""
     roots = _roots(_real_at_k0(_det_rotation_block), 1.0, 60.0)
     D, m, b = SEED_FLOOR.bending_stiffness, SEED_FLOOR.mass_per_area, SEED_FLOOR.width

@@ -24,7 +24,7 @@ def _columns(grid, n=41):
 @pytest.mark.validation
 def test_axle_receptance_matches_closed_form():
     """Eq. 5 by the k-sum on the seed grid (25 m/s) vs the residue closed form H_nm = W(x̃_n − x̃_m; ω̃)
-    (PHYSICS.md §4.3, rigid floor), both rail blocks, ω̃/2π from −35 to 120 Hz.
+    (docs/theory.md §4.3, rigid floor), both rail blocks, ω̃/2π from −35 to 120 Hz.
 
     The error is the k-truncation of the rail's 1/(EIk⁴) tail beyond k_max = π/(vΔt), ≈ 1/(3π EI k_max³):
     predicted 3.3e-5 of |H(0)|, measured 3.2e-5 (tol 5e-5); with Δt/4 (same window) it must drop by
@@ -65,7 +65,7 @@ def test_axle_receptance_naive_twin():
 @pytest.mark.parametrize("kh", [math.inf, 1e9])
 def test_single_wheel_closed_form(kh):
     """Single wheel (mass m_w) on a Kelvin beam at 25 m/s: F = E/(H_v + W(0; ω̃) + 1/k_H), H_v = −1/(m_w ω̃²),
-    W from the residue closed form (PHYSICS.md §4.3, §5). Grid N = 8192, Δt = 1/960 s (the seed window,
+    W from the residue closed form (docs/theory.md §4.3, §5). Grid N = 8192, Δt = 1/960 s (the seed window,
     k_max = 120 rad/m, H_r error ~5e-7), amplified by |H_r|/|H_v + H_r + 1/k_H| ≤ ~15 near the wheel/rail
     resonance; relative tol 2e-5."""
     grid = MovingFrameGrid(8192, 1 / 960, 25.0)
@@ -84,7 +84,7 @@ def test_single_wheel_closed_form(kh):
 
 
 def _stationary_point_receptance(w):
-    """Rail on Kelvin foundation, stationary point receptance (anchors/README §2 formula, independent)."""
+    """Rail on Kelvin foundation, stationary point receptance (tests/data/README.md §2 formula, independent)."""
     kp = ((M * w**2 - SEED_FASTENER.stiffness - 1j * w * SEED_FASTENER.damping) / EI + 0j) ** 0.25
     return (1 - 1j) / (4j * EI * kp**3)
 
@@ -92,7 +92,7 @@ def _stationary_point_receptance(w):
 @pytest.mark.validation
 def test_single_axle_slow_limit_is_stationary_coupled_solution():
     """v → 0: one wheel on the moving-frame k-sum rail equals the stationary coupled solution
-    F = E/(H_v + H_stat + 1/k_H) (PHYSICS.md §5); the difference is O(v²) (symmetry kills O(v)).
+    F = E/(H_v + H_stat + 1/k_H) (docs/theory.md §5); the difference is O(v²) (symmetry kills O(v)).
     Measured at 96.5 Hz: 8.2e-7 (v = 0.2), 2.1e-7 (0.1), 5.4e-8 (0.05 m/s); tol 1e-6 and ratio < 0.35."""
     w = 2 * np.pi * np.array([10.0, 30.0, 96.5, 150.0])
     n, length = 2**15, 200.0
@@ -129,7 +129,7 @@ def test_forces_linear_in_unevenness():
 
 def test_forces_naive_twin_and_axle_phase():
     """Batched solve vs a loop of dense solves (tests/naive_passby.py), with the unevenness phase
-    e^{iω̃x̃_n/v} of PHYSICS.md §5; tol 1e-12."""
+    e^{iω̃x̃_n/v} of docs/theory.md §5; tol 1e-12."""
     rng = np.random.default_rng(11)
     n_w, n_a = 5, 4
     w = np.array([-50.0, 0.0, 3.0, 80.0, 600.0])

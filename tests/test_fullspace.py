@@ -11,7 +11,7 @@ from pip_tunnel.fullspace import fullspace_cylindrical, fullspace_greens
 from pip_tunnel.presets import HARD_SOIL
 
 OMEGA = 2 * math.pi * 40.0
-SOIL_05 = HARD_SOIL.with_damping(0.05, 0.05)  # PHYSICS.md §1.1 check case: ξ = 0.05
+SOIL_05 = HARD_SOIL.with_damping(0.05, 0.05)  # docs/theory.md §1.1 check case: ξ = 0.05
 
 
 def _rel(a, b, axes):
@@ -23,7 +23,7 @@ def _rel(a, b, axes):
 # NumPy twin
 # ---------------------------------------------------------------------------------------------------
 def test_kernel_matches_numpy_twin():
-    """The njit assembly (K_n form) equals the Hankel form of PHYSICS.md §1.1-1.2 (tests/naive_fullspace.py).
+    """The njit assembly (K_n form) equals the Hankel form of docs/theory.md §1.1-1.2 (tests/naive_fullspace.py).
 
     Grid: both signs of ω and k, the propagating and evanescent ranges (|k| up to 30 rad/m, e^{-αr} down to
     1e-149), receivers in all four quadrants and on the axes. Tolerance 1e-10: the two routes differ only by
@@ -89,9 +89,9 @@ def _x_transform(soil, omega, k, y, z):
 @pytest.mark.validation
 @pytest.mark.parametrize("k", [0.6, 1.5])
 def test_equals_x_transform_of_stokes(k):
-    """Tadeu & Kausel = numerical x-transform of the 3D Stokes tensor, all 9 components (PHYSICS.md §1.1 check,
+    """Tadeu & Kausel = numerical x-transform of the 3D Stokes tensor, all 9 components (docs/theory.md §1.1 check,
     §12 item 1): ω = 2π·40, receiver (y, z) = (3, −2), ξ = 0.05; k = 0.6 (propagating) and k = 1.5 > |k_s| = 0.77
-    (evanescent). Required ≤ 1e-5 relative per component; PHYSICS.md quotes 4.4e-6 for its own quadrature,
+    (evanescent). Required ≤ 1e-5 relative per component; docs/theory.md quotes 4.4e-6 for its own quadrature,
     here 2.4e-10 (k = 0.6) and 9e-11 (k = 1.5) are measured, set by the quadrature tolerance 1e-9. This fixes the sign of the odd (x, section) terms and the e^{+ikx} transform.
     """
     ref = _x_transform(SOIL_05, OMEGA, k, 3.0, -2.0)
@@ -106,7 +106,7 @@ def test_equals_x_transform_of_stokes(k):
 @pytest.mark.validation
 @pytest.mark.parametrize("k", [-0.6, 0.0, 1.5])
 def test_stresses_equal_finite_differences(k):
-    """σ = λ* tr ε + 2μ* ε from 4th-order central differences of G in y and z and ∂x → −ik (PHYSICS.md §1.2,
+    """σ = λ* tr ε + 2μ* ε from 4th-order central differences of G in y and z and ∂x → −ik (docs/theory.md §1.2,
     whose check quotes 2.8e-9). Step h = 0.01 m at r = 2.4 m: truncation ~ (h/r)^4 ~ 3e-10 times the
     derivative constants, rounding ~ eps r/h ~ 1e-13. Required ≤ 1e-6 relative to the largest stress entry;
     measured 0.7-1.6e-9.
@@ -129,7 +129,7 @@ def test_stresses_equal_finite_differences(k):
 @pytest.mark.parametrize("soil", [SOIL_05, HARD_SOIL.with_damping(0.0, 0.0)], ids=["damped", "undamped"])
 def test_reciprocity_parity_and_reality(soil):
     """G_ij = G_ji (reciprocity); G and σ with an odd number of x indices are odd in k, the rest even
-    (mirror x → −x); H(−k, −ω) = conj H(k, ω) (real time signals with sgn ω damping, PHYSICS.md §0.2, §1.3).
+    (mirror x → −x); H(−k, −ω) = conj H(k, ω) (real time signals with sgn ω damping, docs/theory.md §0.2, §1.3).
     Checked in the propagating, intermediate and evanescent ranges and for an undamped soil, where the branch
     of the imaginary radial wavenumber decides the outgoing wave. Exact relations: tolerance 1e-13.
     """
@@ -149,7 +149,7 @@ def test_reciprocity_parity_and_reality(soil):
 
 
 def test_plane_strain_and_antiplane_decouple_at_k0():
-    """k = 0 gives the 2D plane-strain plus antiplane Green's functions (PHYSICS.md §1.3): no x–section
+    """k = 0 gives the 2D plane-strain plus antiplane Green's functions (docs/theory.md §1.3): no x–section
     coupling, and G_xx = g_s/μ* = K_0(βr)/(2πμ*) (the antiplane line-load solution)."""
     G = fullspace_greens(SOIL_05, 0.0, OMEGA, 1.0, 2.0)
     assert np.all(G[0, 1:] == 0) and np.all(G[1:, 0] == 0)
@@ -238,7 +238,7 @@ def _energy_residuals(xi, R=4.0):
 @pytest.mark.validation
 def test_energy_balance_radiated_power():
     """Outward flux through a circle R = 4 m at 40 Hz equals the radiated power of the closed forms
-    (PHYSICS.md §7.3, §12 item 2): in-plane line load ω/(16ρ)(c_s⁻² + c_p⁻²), antiplane ω/(8ρc_s²), point load
+    (docs/theory.md §7.3, §12 item 2): in-plane line load ω/(16ρ)(c_s⁻² + c_p⁻²), antiplane ω/(8ρc_s²), point load
     (integrated over k) ω²/(24πρ)(2c_s⁻³ + c_p⁻³). Uses fullspace_cylindrical, so the rotation to (r, θ, x),
     the traction t = σ·e_r and the Parseval factor 1/2π are all tested.
 

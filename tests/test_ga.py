@@ -213,12 +213,12 @@ def test_infeasible_points_as_inf():
     assert np.isfinite(res.history[:, 1]).all()
 
 
-# ---- DESIGN.md §4: recovers the exact H∞ optimum of a DVA on an undamped SDOF ------------------------
+# ---- docs/design.md §4: recovers the exact H∞ optimum of a DVA on an undamped SDOF ------------------------
 _G = np.linspace(0.6, 1.4, 4001)
 
 
 def _peak_receptance(mu, X):
-    """max_g |X k / F| of the primary with a damped absorber (PHYSICS.md §8 closed form), per row (f, ζ)."""
+    """max_g |X k / F| of the primary with a damped absorber (docs/theory.md §8 closed form), per row (f, ζ)."""
     f, z = X[:, :1], X[:, 1:2]
     g = _G[None, :]
     num = (f**2 - g**2) ** 2 + (2 * z * f * g) ** 2
@@ -230,7 +230,7 @@ def _peak_receptance(mu, X):
 @pytest.mark.parametrize("mu, f_ref, z_ref, peak_ref", [(0.05, 0.95237204, 0.13393773, 6.407921),
                                                         (0.20, 0.83322299, 0.25217344, 3.325439)])
 def test_recovers_exact_hinf_optimum(mu, f_ref, z_ref, peak_ref):
-    """Exact H∞ optimum (Nishihara & Asami 2002; PHYSICS.md §8 table [V]) found by the GA.
+    """Exact H∞ optimum (Nishihara & Asami 2002; docs/theory.md §8 table [V]) found by the GA.
 
     The peak is sampled on 4001 points of g in [0.6, 1.4] (spacing 2e-4; at the reference optimum this
     sampling reproduces the quoted peak to 1e-7). The minimax optimum sits at the bottom of a V-shaped
@@ -248,7 +248,7 @@ def test_recovers_exact_hinf_optimum(mu, f_ref, z_ref, peak_ref):
 
 @pytest.mark.validation
 def test_recovers_classical_optima_of_h4():
-    """The GA against H4's independent optimisers (dva_coupling.lumped.classical, PHYSICS.md §8):
+    """The GA against H4's independent optimisers (dva_coupling.lumped.classical, docs/theory.md §8):
     exact H2 for white force → displacement (closed form f = sqrt(1+μ/2)/(1+μ), ζ = sqrt(μ(4+3μ)/(8(1+μ)(2+μ))))
     using ``h2_norm`` as the objective, and the numerical H∞ optimum on a damped primary (ζ_p = 0.02, where no
     closed form exists) using ``primary_frf`` peaks sampled as above. μ = 0.05."""

@@ -44,7 +44,7 @@ def _receptance(k, f, n):
 @pytest.mark.validation
 @pytest.mark.parametrize("k,f,n", [(0.0, 12.0, 80), (0.3, 30.0, 80), (1.0, 60.0, 160)])
 def test_junction_series_convergence(k, f, n):
-    """PHYSICS.md §3.5b: the moment-rotation terms decay like 1/n², so plain truncation converges like 1/N.
+    """docs/theory.md §3.5b: the moment-rotation terms decay like 1/n², so plain truncation converges like 1/N.
 
     With the Kummer tail the sum at N (80 for |k| a ≲ 2, 160 at k a ≈ 6: the terms reach their asymptote only for
     n ≫ |k| a) agrees with the tail-corrected N = 400 sum (the corrected error falls like N⁻³: measured 7.7e-5 →
@@ -65,7 +65,7 @@ def test_junction_series_convergence(k, f, n):
 
 
 def test_moment_equivalent_loads_virtual_work():
-    """PHYSICS.md §3.4: a line moment M at θ0 equals q_θ = M/a² δ(θ−θ0), q_r = M/a² δ'(θ−θ0), i.e. a
+    """docs/theory.md §3.4: a line moment M at θ0 equals q_θ = M/a² δ(θ−θ0), q_r = M/a² δ'(θ−θ0), i.e. a
     tangential line force M/a at θ0 plus the radial couple ±M/(a h) at θ0 ∓ h/2 (h → 0). The moment column
     of J must equal that force system built from J's force columns (central difference in θ0, Richardson);
     likewise the rotation row β = (u_θ − ∂u_r/∂θ)/a from the displacement rows. Checks the δ' expansion and
@@ -98,7 +98,7 @@ def test_moment_equivalent_loads_virtual_work():
 
 def test_junction_reciprocity():
     """Maxwell-Betti for the shell in the soil: Jᵀ(k) = Q J(−k) Q... at k = 0, J is symmetric; for k ≠ 0 the
-    axial dof carries a factor i, so Jᵀ(k) = J(−k) (the cavity anchor's C_rx = −C_xr, anchors/README §1)."""
+    axial dof carries a factor i, so Jᵀ(k) = J(−k) (the cavity anchor's C_rx = −C_xr, tests/data/README.md §1)."""
     for k in (0.0, 0.35):
         J = junction_compliance(_receptance(k, 20.0, 100), A, THETAS)
         Jm = junction_compliance(_receptance(-k, 20.0, 100), A, THETAS)

@@ -1,4 +1,4 @@
-"""Classical absorber tuning (dva_coupling.lumped.classical) against PHYSICS.md §8."""
+"""Classical absorber tuning (dva_coupling.lumped.classical) against docs/theory.md §8."""
 import math
 
 import numpy as np
@@ -19,7 +19,7 @@ from dva_coupling.lumped.classical import (
     primary_frf,
 )
 
-# PHYSICS.md §8, "Exact H∞ optimum (numerical minimax) [V]": μ, f_opt, ζ_opt, peak
+# docs/theory.md §8, "Exact H∞ optimum (numerical minimax) [V]": μ, f_opt, ζ_opt, peak
 HINF_TABLE = [
     (0.01, 0.99009863, 0.06096178, 14.17964),
     (0.02, 0.98039065, 0.08582905, 10.05296),
@@ -33,8 +33,8 @@ HINF_TABLE = [
 @pytest.mark.validation
 @pytest.mark.parametrize("mu,f_ref,z_ref,peak_ref", HINF_TABLE)
 def test_exact_hinf_table(mu, f_ref, z_ref, peak_ref):
-    """Exact H∞ optimum: f, ζ to the 8 quoted digits and the peak to its quoted digits (PHYSICS.md §8 table);
-    ζ also equals Nishihara & Asami's closed form (PHYSICS.md §8)."""
+    """Exact H∞ optimum: f, ζ to the 8 quoted digits and the peak to its quoted digits (docs/theory.md §8 table);
+    ζ also equals Nishihara & Asami's closed form (docs/theory.md §8)."""
     f, z = hinf_optimum(mu)
     assert f == pytest.approx(f_ref, abs=6e-9)
     assert z == pytest.approx(z_ref, abs=6e-9)
@@ -63,7 +63,7 @@ def test_exact_hinf_is_a_minimax(mu):
 @pytest.mark.validation
 @pytest.mark.parametrize("mu", [0.01, 0.05, 0.2, 0.5])
 def test_den_hartog_formulas_and_fixed_points(mu):
-    """Den Hartog: f = 1/(1+μ), ζ = sqrt(3μ/8(1+μ)) (PHYSICS.md §8); with that f the two fixed points
+    """Den Hartog: f = 1/(1+μ), ζ = sqrt(3μ/8(1+μ)) (docs/theory.md §8); with that f the two fixed points
     have equal height sqrt(1+2/μ) for every ζ (Den Hartog 1956), and this bounds the exact H∞ peak."""
     f, z = den_hartog(mu)
     assert f == pytest.approx(1.0 / (1.0 + mu), rel=1e-15)
@@ -81,7 +81,7 @@ def test_den_hartog_formulas_and_fixed_points(mu):
 
 @pytest.mark.validation
 def test_frf_matches_physics_formula():
-    """|primary_frf|² equals the closed-form |Xk/F|² of PHYSICS.md §8 for an undamped primary."""
+    """|primary_frf|² equals the closed-form |Xk/F|² of docs/theory.md §8 for an undamped primary."""
     mu, f, z = 0.1, 0.9, 0.15
     g = np.linspace(0.01, 2.0, 501)
     num = (f**2 - g**2) ** 2 + (2 * z * f * g) ** 2
@@ -92,7 +92,7 @@ def test_frf_matches_physics_formula():
 @pytest.mark.validation
 @pytest.mark.parametrize("mu,value", [(0.02, 22.1599), (0.05, 13.96575), (0.1, 9.821046), (0.2, 6.876907)])
 def test_h2_force_closed_form_and_minimum(mu, value):
-    """H2 force optimum: the closed form of PHYSICS.md §8, the minimised ∫|Xk/F|² dg of its table, the
+    """H2 force optimum: the closed form of docs/theory.md §8, the minimised ∫|Xk/F|² dg of its table, the
     Lyapunov H2 norm equal to direct quadrature, and a numerical minimum at the closed-form point."""
     f, z = h2_optimum(mu, "force")
     assert f == pytest.approx(math.sqrt(1 + mu / 2) / (1 + mu), rel=1e-15)
@@ -110,7 +110,7 @@ def test_h2_force_closed_form_and_minimum(mu, value):
 @pytest.mark.validation
 @pytest.mark.parametrize("mu", [0.05, 0.2])
 def test_h2_base_warburton(mu):
-    """Warburton 1982 white base acceleration → relative displacement optimum (PHYSICS.md §8) is the
+    """Warburton 1982 white base acceleration → relative displacement optimum (docs/theory.md §8) is the
     numerical minimum of the exact H2 norm of the base transfer function (checked by quadrature)."""
     f, z = h2_optimum(mu, "base")
     assert f == pytest.approx(math.sqrt(1 - mu / 2) / (1 + mu), rel=1e-15)
@@ -137,7 +137,7 @@ def test_base_frf_against_direct_solve():
 
 @pytest.mark.validation
 def test_krenk_equal_modal_damping():
-    """Krenk 2005 / PHYSICS.md §8: with f = 1/(1+μ) both modes have equal damping for every ζ < ζ_b;
+    """Krenk 2005 / docs/theory.md §8: with f = 1/(1+μ) both modes have equal damping for every ζ < ζ_b;
     modal ζ and peaks for μ = 0.05 (0.0682/0.0788/0.1118, peaks 6.41/6.62/9.01) and μ = 0.1."""
     for mu, (md_dh, md_kr, md_b), (p_dh, p_kr, p_b) in [
         (0.05, (0.0682, 0.0788, 0.1118), (6.41, 6.62, 9.01)),

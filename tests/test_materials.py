@@ -9,7 +9,7 @@ from pip_tunnel.presets import HARD_SOIL, SEED_TUNNEL, SOFT_SOIL
 
 
 def test_hard_soil_speeds():
-    """Wave speeds of the seed's hard soil: PHYSICS.md §3.5 table (608.4 / 325.2 m/s) and anchors/README."""
+    """Wave speeds of the seed's hard soil: docs/theory.md §3.5 table (608.4 / 325.2 m/s) and tests/data/README.md."""
     assert HARD_SOIL.p_speed == pytest.approx(608.43, abs=0.01)
     assert HARD_SOIL.s_speed == pytest.approx(325.22, abs=0.01)
     assert HARD_SOIL.shear_modulus == pytest.approx(211.538e6, rel=1e-5)
@@ -19,7 +19,7 @@ def test_hard_soil_speeds():
 
 
 def test_complex_moduli_sign_of_omega():
-    """sgn ω in the loss terms makes the moduli at −ω the conjugates of those at +ω (PHYSICS.md §0.2)."""
+    """sgn ω in the loss terms makes the moduli at −ω the conjugates of those at +ω (docs/theory.md §0.2)."""
     lam_p, mu_p = HARD_SOIL.complex_moduli(10.0)
     lam_m, mu_m = HARD_SOIL.complex_moduli(-10.0)
     assert mu_m == np.conj(mu_p) and lam_m == np.conj(lam_p)

@@ -51,7 +51,7 @@ def test_receptance_equals_modal_sum():
 @pytest.mark.validation
 def test_absorber_on_sdof_matches_classical():
     """One absorber on an SDOF host, through attach_absorbers + receptance, equals the closed-form
-    dimensionless primary_frf of classical.py (PHYSICS.md §8 FRF) times 1/k."""
+    dimensionless primary_frf of classical.py (docs/theory.md §8 FRF) times 1/k."""
     m, k, mu = 3.0, 1.2e5, 0.1
     wp = np.sqrt(k / m)
     f, z = classical.den_hartog(mu)
@@ -77,7 +77,7 @@ def test_tiny_absorber_changes_nothing():
 
 @pytest.mark.validation
 def test_equivalent_sdof_matches_mdof_near_mode():
-    """PHYSICS.md §8 / seed 001 Eqs. 6-10: J_eq = Σ J_j φ_jk² with φ_j*k = 1 equals 1/φ_j*k² (mass-normalised),
+    """docs/theory.md §8 / seed 001 Eqs. 6-10: J_eq = Σ J_j φ_jk² with φ_j*k = 1 equals 1/φ_j*k² (mass-normalised),
     and near the isolated third mode of the seed drive train the gearbox driving-point receptance matches
     1/(J_eq(ω_k² − ω²)) (measured: 0.023 % at ±1 % of ω_k, 0.30 % at ±10 %; bounds 0.1 % and 0.5 %: the other modes are
     far, 14 and 150 Hz)."""

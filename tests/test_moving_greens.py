@@ -30,7 +30,7 @@ def _direct(grid, rec, src, with_soil=False):
 
 
 def test_matches_direct_evaluation_and_symmetry():
-    """Every evaluated (k, ω̃) equals H̄(k, ω̃ + kv) from DoubleDeckTunnel.greens (PHYSICS.md §0.3), including the
+    """Every evaluated (k, ω̃) equals H̄(k, ω̃ + kv) from DoubleDeckTunnel.greens (docs/theory.md §0.3), including the
     half obtained from H̃(−k, −ω̃) = conj H̃(k, ω̃), and the pairs stored once by reciprocity (rail 1 ← floor 2.05 m
     and back); (0, 0) is zero by construction."""
     wmax = float(np.max(np.abs(GRID.omega)))

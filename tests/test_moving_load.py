@@ -28,7 +28,7 @@ def _rows(path):
 
 @pytest.mark.validation
 def test_anchor_moving_load_winkler(anchors_dir):
-    """All rows of anchors/moving_load_winkler.csv (ROSE undamped rows + damped residue rows, README §3).
+    """All rows of tests/data/moving_load_winkler.csv (ROSE undamped rows + damped residue rows, tests/data/README.md §3).
 
     Tolerance 1e-10 of the static peak |W(0)| = 2.5e-8 m/N; measured 1.7e-13.
     """
@@ -44,7 +44,7 @@ def test_anchor_moving_load_winkler(anchors_dir):
 @pytest.mark.validation
 @pytest.mark.parametrize("speed", [0.0, 1e-6])
 def test_anchor_rail_receptance_stationary_limit(anchors_dir, speed):
-    """anchors/rail_receptance.csv (rolland EBBCont1LSupp, README §2) from the moving-load residue form at v → 0.
+    """tests/data/rail_receptance.csv (rolland EBBCont1LSupp, tests/data/README.md §2) from the moving-load residue form at v → 0.
 
     Element-wise relative tolerance: 1e-11 at v = 0 (measured 2.4e-13); 1e-7 at v = 1e-6 m/s (measured
     5e-8 at the 15 m, 96.5 Hz entry, a genuine O(v) Doppler change of a 1e-15 m/N value).
@@ -58,7 +58,7 @@ def test_anchor_rail_receptance_stationary_limit(anchors_dir, speed):
 
 @pytest.mark.validation
 def test_hetenyi_static_limit():
-    """Hetényi: W(s) = β/(2k_f) e^{−β|s|}(cos βs + sin β|s|), W(0) = 2.51723e-8 m/N (PHYSICS.md §4.3)."""
+    """Hetényi: W(s) = β/(2k_f) e^{−β|s|}(cos βs + sin β|s|), W(0) = 2.51723e-8 m/N (docs/theory.md §4.3)."""
     fa = Fastener(SEED_FASTENER.stiffness, 0.0)
     s = np.array([-5.0, -1.1, 0.0, 0.7, 2.2, 5.0])
     w = moving_load_on_kelvin_beam(SEED_RAIL, fa, 0.0, 0.0, s)
@@ -80,7 +80,7 @@ def test_free_beam_point_receptance():
 
 
 def test_critical_speed_and_warning():
-    """v_cr = (4k_f EI/m²)^{1/4} = 602.2 m/s (PHYSICS.md §4.3); warning at/above it, error if undamped."""
+    """v_cr = (4k_f EI/m²)^{1/4} = 602.2 m/s (docs/theory.md §4.3); warning at/above it, error if undamped."""
     assert SEED_TRACK.critical_speed == pytest.approx(602.2, abs=0.05)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -96,7 +96,7 @@ def test_critical_speed_and_warning():
 @pytest.mark.validation
 @pytest.mark.parametrize("v,f,s", [(0.0, 30.0, 1.1), (25.0, 30.0, -2.2), (300.0, 50.0, 0.0), (300.0, 120.0, 1.1), (450.0, 30.0, -1.1)])
 def test_quadrature_cross_check(v, f, s):
-    """Residue form vs direct quadrature of (1/2π)∫ H̄(k, Ω + kv) e^{−iks} dk (PHYSICS.md §4.3). Tol 1e-7 rel."""
+    """Residue form vs direct quadrature of (1/2π)∫ H̄(k, Ω + kv) e^{−iks} dk (docs/theory.md §4.3). Tol 1e-7 rel."""
     w0 = 2 * np.pi * f
 
     def integrand(k, part):
@@ -113,7 +113,7 @@ def test_quadrature_cross_check(v, f, s):
 
 
 def test_receptance_conjugate_symmetry_and_track_callable():
-    """H̄(−k, −ω) = conj H̄(k, ω) (DESIGN.md §2); the two-rail callable is block diagonal."""
+    """H̄(−k, −ω) = conj H̄(k, ω) (docs/design.md §2); the two-rail callable is block diagonal."""
     k = np.linspace(-3, 3, 7)
     w = np.linspace(-500, 400, 7)
     h = kelvin_beam_receptance(SEED_RAIL, SEED_FASTENER, k, w)
@@ -123,7 +123,7 @@ def test_receptance_conjugate_symmetry_and_track_callable():
 
 
 def test_grid_vectors():
-    """Seed grid (DESIGN.md §3): T = 8.533 s, Δf = 0.1171875 Hz, Δω̃ = vΔk, k = +Δk j (PHYSICS.md §4.2)."""
+    """Seed grid (docs/design.md §3): T = 8.533 s, Δf = 0.1171875 Hz, Δω̃ = vΔk, k = +Δk j (docs/theory.md §4.2)."""
     g = MovingFrameGrid.seed(25.0)
     assert g.duration == pytest.approx(8.5333333, rel=1e-7)
     assert g.domega / (2 * np.pi) == pytest.approx(0.1171875, rel=1e-14)

@@ -1,4 +1,4 @@
-"""train.passby: pass-by histories and spectra at x = 0 (seed 003 Eqs. 8-9, PHYSICS.md §4.2)."""
+"""train.passby: pass-by histories and spectra at x = 0 (seed 003 Eqs. 8-9, docs/theory.md §4.2)."""
 
 import numpy as np
 import pytest
@@ -20,7 +20,7 @@ def _gauss_spectrum(omega, tau, f0):
 
 
 def _closed_form_passby(fastener, v, t, tau, f0, n_q=301):
-    """u(0, t) = (1/2π)∫ W(−vt; ω̃) F(ω̃) e^{iω̃t} dω̃ with the residue W (PHYSICS.md §4.3), trapezoid over
+    """u(0, t) = (1/2π)∫ W(−vt; ω̃) F(ω̃) e^{iω̃t} dω̃ with the residue W (docs/theory.md §4.3), trapezoid over
     ±12/τ around ±2πf0 (the Gaussian is 1e-31 at the ends)."""
     w0 = 2 * np.pi * f0
     out = 0.0
@@ -34,9 +34,9 @@ def _closed_form_passby(fastener, v, t, tau, f0, n_q=301):
 
 @pytest.mark.validation
 def test_high_speed_gaussian_load_and_eq35_sign():
-    """Gaussian-windowed 30 Hz load (τ = 0.05 s) at 450 m/s on the seed rail, c_f = 2 kN s/m² (PHYSICS.md
+    """Gaussian-windowed 30 Hz load (τ = 0.05 s) at 450 m/s on the seed rail, c_f = 2 kN s/m² (docs/theory.md
     §4.2): both recipes vs the closed form integrated over ω̃. Measured 1.22e-4 (max-norm relative) with
-    k = +Δk j (tol 2e-4); the seed's Eq. 35 taken literally (k = −Δk j) gives 1.13 (PHYSICS.md quotes 0.43
+    k = +Δk j (tol 2e-4); the seed's Eq. 35 taken literally (k = −Δk j) gives 1.13 (docs/theory.md quotes 0.43
     for its own window; test > 0.3); ifft2 and anti-diagonal agree to 2e-16 (tol 1e-12)."""
     fa = Fastener(20e6, 2000.0)
     v, tau, f0 = 450.0, 0.05, 30.0
@@ -76,7 +76,7 @@ def test_antidiagonal_kernel_naive_twin():
 def test_train_on_kelvin_rails_vs_closed_form_superposition():
     """8 seed axles with arbitrary smooth forces on two Kelvin rails (25 m/s): the pass-by at rail 1, x = 0,
     equals Σ_q (Δω̃/2π) Σ_n W(−vt − x̃_n; ω̃_q) F_n(ω̃_q) e^{iω̃_q t} with the residue W (seed Eq. 8,
-    PHYSICS.md §4.3). This fixes the sign of the axle phase e^{+ikx̃_n}. Grid N = 1024, Δt = 1/120 s;
+    docs/theory.md §4.3). This fixes the sign of the axle phase e^{+ikx̃_n}. Grid N = 1024, Δt = 1/120 s;
     error = rail k-truncation (k_max = 15 rad/m): measured 1.0e-4, tol 5e-4 (the axle phase with the wrong
     sign gives 1.0); rail 2 (not loaded) is 0."""
     v = 25.0
@@ -143,7 +143,7 @@ def test_generator_and_k_window():
 
 
 def test_parseval():
-    """Δt Σ u_n² = (Δω/2π) Σ |U(ω_m)|² for the history and the returned spectrum (PHYSICS.md §7.2, discrete
+    """Δt Σ u_n² = (Δω/2π) Σ |U(ω_m)|² for the history and the returned spectrum (docs/theory.md §7.2, discrete
     form); tol 1e-12."""
     grid, h, forces, x = _small_case()
     res = passby(h[0][None], forces, x, grid)
@@ -225,7 +225,7 @@ def _seed_train_passby():
 
 def test_third_octave_levels_sum_to_mean_square():
     """Σ_bands v²_band = (1/T) Δt Σ v² over 1 Hz … 60 Hz when the whole spectrum lies in those bands (Parseval,
-    PHYSICS.md §7.2; rel tol 1e-2, the band integration interpolates the ESD linearly); levels in dB re 1e-8."""
+    docs/theory.md §7.2; rel tol 1e-2, the band integration interpolates the ESD linearly); levels in dB re 1e-8."""
     grid, forces, res = _seed_train_passby()
     bands, lv = third_octave_velocity_levels(res, 0.9, 56.0)
     ms_bands = np.sum(10 ** (lv / 10) * 1e-16, axis=1)

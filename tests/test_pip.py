@@ -20,7 +20,7 @@ def _powers(pt, k, w, th0, comp):
     """P_in and the outward flux through r = a, 1.5a, 3a, per unit load along comp at (a, θ0), per k.
 
     P_in = ½ Re(F·conj(iω u_load)) = −½ ω Im u_load (F = 1); flux = −½ Re ∮ (σ·e_r)·conj(iω u) r dθ
-    (PHYSICS.md §7.1), trapezoid rule on 2N+8 angles (exact for the harmonics up to 2N of the product).
+    (docs/theory.md §7.1), trapezoid rule on 2N+8 angles (exact for the harmonics up to 2N of the product).
     """
     u0 = pt.shell_response(k, w, th0, [th0])[..., 0, comp, comp]
     out = [-0.5 * w * u0.imag]
@@ -43,7 +43,7 @@ LOADS = [(-np.pi / 2, 0), (-np.pi / 2, 2), (0.3, 0), (0.3, 1), (0.3, 2)]
 def test_energy_balance_line_load(th0, comp):
     """k = 0 (line load), 40 Hz, undamped shell, soil ξ = 1e-6: input power = outward flux through the wall
     (no dissipation in the shell: to rounding) and through r = 1.5a, 3a (≤ 1e-4; the residual is the soil
-    absorption, ~2ξ k_s Δr ≈ 1e-5). PHYSICS.md §7.1, §7.3 (energy balance)."""
+    absorption, ~2ξ k_s Δr ≈ 1e-5). docs/theory.md §7.1, §7.3 (energy balance)."""
     p = _powers(PT_E, 0.0, W40, th0, comp)
     assert p[0] > 0
     assert abs(p[1] / p[0] - 1) < 1e-10
@@ -70,7 +70,7 @@ def _k_nodes(w, m):
 @pytest.mark.parametrize("th0, comp", [(-np.pi / 2, 0), (-np.pi / 2, 2), (0.3, 1)])
 def test_energy_balance_point_load(th0, comp):
     """Point load, 40 Hz: P = (1/2π)∫ P(k) dk = (1/π)∫_0^∞ P(k) dk (P(k) even in k, checked), for input power
-    and fluxes (PHYSICS.md §7.2). Above 3k_s the integrand is below 1e-6 of its peak (soil fields evanescent,
+    and fluxes (docs/theory.md §7.2). Above 3k_s the integrand is below 1e-6 of its peak (soil fields evanescent,
     no trapped wave: det(D_sh + K_cav) has no real root for k_s < k < 8k_s, n < 40, undamped; checked once).
     Quadrature error: 32 vs 64 nodes per segment agree to ≤ 1e-6 (24 vs 48 gave 9e-6 for the axial load). Balance ≤ 1e-4 as for the line load."""
     kk, wk = _k_nodes(W40, 64)
@@ -92,7 +92,7 @@ PT_D = PipTunnel(HARD_SOIL, replace(SEED_TUNNEL, loss_factor=0.02), n_modes=30)
 
 
 def test_conjugate_symmetry():
-    """H(−k, −ω) = conj H(k, ω) (real time signals; sgn ω in the hysteretic damping, PHYSICS.md §0.2)."""
+    """H(−k, −ω) = conj H(k, ω) (real time signals; sgn ω in the hysteretic damping, docs/theory.md §0.2)."""
     k = np.array([0.0, 0.3, -1.1, 2.5])
     w = np.array([30.0, -250.0, 400.0, 600.0])
     g = PT_D.shell_response(k, w, -np.pi / 2, [-1.0, 0.2, 2.0])

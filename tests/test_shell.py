@@ -29,7 +29,7 @@ def _root(f, guess, lo=0.5, hi=1.5):
     [(2, 5.9744, 5.9748), (3, 16.8971, 16.8993), (4, 32.3979, 32.4028)],
 )
 def test_ring_frequencies(n, f_det_quoted, f_rayleigh_quoted):
-    """k = 0 ring modes n = 2, 3, 4 of the seed tunnel: PHYSICS.md §2.1 in-vacuo table.
+    """k = 0 ring modes n = 2, 3, 4 of the seed tunnel: docs/theory.md §2.1 in-vacuo table.
 
     det L = 0 gives the lower numbers of the table and Rayleigh's inextensional closed form
     ω² = E h² n²(n²−1)² / (12ρ(1−ν²)a⁴(n²+1)) the upper ones (the inextensional constraint makes it an upper
@@ -52,7 +52,7 @@ def test_ring_frequencies(n, f_det_quoted, f_rayleigh_quoted):
 
 @pytest.mark.validation
 def test_breathing_frequency():
-    """n = 0, k = 0 breathing mode: ω = sqrt(E(1+k)/(ρ(1−ν²)))/a = 112.8307 Hz (PHYSICS.md §2.1, exact)."""
+    """n = 0, k = 0 breathing mode: ω = sqrt(E(1+k)/(ρ(1−ν²)))/a = 112.8307 Hz (docs/theory.md §2.1, exact)."""
     w_b = np.sqrt(E * (1 + KK) / (RHO * (1 - NU**2))) / A
     w = _root(lambda w: _det(0, 0.0, w, comps=(0, 2)), w_b, 0.9, 1.1)
     assert w / (2 * np.pi) == pytest.approx(112.8307, abs=5e-5)
@@ -61,7 +61,7 @@ def test_breathing_frequency():
 
 @pytest.mark.validation
 def test_torsion_and_bar_limits():
-    """n = 0 torsion ξ sqrt(G/ρ) and bar ξ sqrt(E/ρ) (PHYSICS.md §2.1: 53.29 vs 53.26, 81.633 vs 81.650 rad/s
+    """n = 0 torsion ξ sqrt(G/ρ) and bar ξ sqrt(E/ρ) (docs/theory.md §2.1: 53.29 vs 53.26, 81.633 vs 81.650 rad/s
     at ξ = 0.02; det value first). Torsion is decoupled: ω² = (1+3k) G ξ²/ρ exactly. The bar root tends to
     ξ sqrt(E/ρ) as ξ → 0 (Poisson coupling to the ring inertia vanishes like ξ²)."""
     G = T.shear_modulus
@@ -86,7 +86,7 @@ def test_torsion_and_bar_limits():
 
 @pytest.mark.validation
 def test_n1_beam_limit():
-    """n = 1, ξ → 0: Euler–Bernoulli tube ω = ξ²a sqrt(E/2ρ); PHYSICS.md §2.1 ratios 0.983, 0.996, 0.9994,
+    """n = 1, ξ → 0: Euler–Bernoulli tube ω = ξ²a sqrt(E/2ρ); docs/theory.md §2.1 ratios 0.983, 0.996, 0.9994,
     1.0003 at ξ = 0.02, 0.01, 0.005, 0.0025."""
     quoted = {0.02: 0.983, 0.01: 0.996, 0.005: 0.9994, 0.0025: 1.0003}
     for xi, q in quoted.items():
@@ -100,8 +100,8 @@ def test_n1_beam_limit():
 
 
 def test_hermitian_undamped_and_symmetries():
-    """For real k and η = 0, D_sh is Hermitian (PHYSICS.md §2.1, self-adjoint operator). As polynomials in k:
-    D(−k) = D(k)^T; with damping, D(−k, −ω) = conj D(k, ω) (sgn ω in E*, PHYSICS.md §0.2)."""
+    """For real k and η = 0, D_sh is Hermitian (docs/theory.md §2.1, self-adjoint operator). As polynomials in k:
+    D(−k) = D(k)^T; with damping, D(−k, −ω) = conj D(k, ω) (sgn ω in E*, docs/theory.md §0.2)."""
     rng = np.random.default_rng(7)
     n = rng.integers(0, 40, 200)
     k = rng.normal(0.0, 1.5, 200)
@@ -118,7 +118,7 @@ def test_hermitian_undamped_and_symmetries():
 
 
 def test_kernel_matches_numpy_twin():
-    """numba kernel vs tests/naive_shell.py (PHYSICS.md §2.1 as printed, (U,V,W) order permuted): ≤ 1e-13
+    """numba kernel vs tests/naive_shell.py (docs/theory.md §2.1 as printed, (U,V,W) order permuted): ≤ 1e-13
     relative to max|D| of each matrix."""
     rng = np.random.default_rng(11)
     Td = replace(T, loss_factor=0.05)

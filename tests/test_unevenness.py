@@ -20,7 +20,7 @@ def _band(lmin, lmax):
 
 @pytest.mark.validation
 def test_band_variance_is_integral_of_psd():
-    """fra_band_variance (closed form, PHYSICS.md §6 [D, V]) equals adaptive quadrature of fra_psd, rel 1e-9,
+    """fra_band_variance (closed form, docs/theory.md §6 [D, V]) equals adaptive quadrature of fra_psd, rel 1e-9,
     for every class."""
     for c in range(1, 7):
         for lo, hi in ((0.02, 0.2), (0.2, 6.3), (6.0, 40.0)):
@@ -30,7 +30,7 @@ def test_band_variance_is_integral_of_psd():
 
 @pytest.mark.validation
 def test_band_variance_anchor_class3():
-    """PHYSICS.md §6: class 3 over wavelengths 1-30 m has σ² = 5.402e-5 m² (closed form [V])."""
+    """docs/theory.md §6: class 3 over wavelengths 1-30 m has σ² = 5.402e-5 m² (closed form [V])."""
     assert un.fra_band_variance(3, *_band(1.0, 30.0)) == pytest.approx(5.402e-5, abs=0.0005e-5)
 
 
@@ -40,7 +40,7 @@ def test_band_variance_anchor_class3():
     [(1.524, 304.8, [37.57, 34.45, 28.19, 25.04, 15.63, 6.29]), (0.3, 30.0, [9.80, 8.98, 7.35, 6.53, 4.08, 1.64])],
 )
 def test_rms_table(lmin, lmax, table_mm):
-    """PHYSICS.md §6 RMS table (mm) to its quoted 0.01 mm (half a unit: 0.005 mm). The table itself rests on the
+    """docs/theory.md §6 RMS table (mm) to its quoted 0.01 mm (half a unit: 0.005 mm). The table itself rests on the
     FRA A_v values, tagged [L] there (recalled, not re-read), so this checks the units (cm² → m², k = 0.25), not
     the FRA source. One entry is off by rounding: class 4 over 1.524-304.8 m evaluates to 25.0348 mm, which the
     table prints as 25.04 (should be 25.03); that entry is held to 0.01 mm and the discrepancy is reported."""
@@ -82,13 +82,13 @@ def test_bin_variances_partition_the_band():
 
 @pytest.mark.validation
 def test_sample_variance_over_seeds():
-    """PHYSICS.md §6: the variance of generated class-3 profiles (1-30 m) averages to the closed form 5.402e-5 m²,
+    """docs/theory.md §6: the variance of generated class-3 profiles (1-30 m) averages to the closed form 5.402e-5 m²,
     within 4 standard errors over 200 independent profiles (the ensemble at one point, and the spatial
     variance of each profile)."""
     closed = un.fra_band_variance(3, *_band(1.0, 30.0))
     x, r = un.rail_profiles(3, 300.0, 0.1, seed=2024, wavelengths=(1.0, 30.0), n_rails=200)
     # mean square, not r.var(): subtracting each window's sample mean removes the variance of that mean
-    # (about 0.24 % of σ² here, the 5.389e-5 vs 5.402e-5 of PHYSICS.md §6), a bias of the estimator
+    # (about 0.24 % of σ² here, the 5.389e-5 vs 5.402e-5 of docs/theory.md §6), a bias of the estimator
     spatial = np.mean(r**2, axis=1)
     se = spatial.std(ddof=1) / np.sqrt(spatial.size)
     assert abs(spatial.mean() - closed) < 4 * se, (spatial.mean(), closed, se)
@@ -148,7 +148,7 @@ def test_rails_uncorrelated():
 
 @pytest.mark.validation
 def test_moving_frame_psd_preserves_variance():
-    """PHYSICS.md §6 [D]: S_t(ω̃) = S_v(|ω̃|/v)/v integrates over ω̃ ∈ [v Ω1, v Ω2] to the same σ² (rel 1e-9), and
+    """docs/theory.md §6 [D]: S_t(ω̃) = S_v(|ω̃|/v)/v integrates over ω̃ ∈ [v Ω1, v Ω2] to the same σ² (rel 1e-9), and
     is even in ω̃."""
     v = 25.0
     k1, k2 = _band(1.0, 30.0)

@@ -25,7 +25,7 @@ def test_preset_table6(veh):
 
 
 def test_matrix_entries(veh):
-    """Explicit entries of K (PHYSICS.md §5 assembly): K_zczc = 2k_ss, K_φcφc = 2k_ss L_c², K_zb zb = k_ss + 2k_ps,
+    """Explicit entries of K (docs/theory.md §5 assembly): K_zczc = 2k_ss, K_φcφc = 2k_ss L_c², K_zb zb = k_ss + 2k_ps,
     K_φbφb = 2k_ps L_t², K_φc zb1 = −k_ss x_b1; M diagonal."""
     k = veh.stiffness_matrix
     kss, kps, lc, lt = 6e5, 1.4e6, 7.5, 1.1
@@ -44,7 +44,7 @@ def test_matrix_entries(veh):
 
 @pytest.mark.validation
 def test_four_zero_energy_modes(veh):
-    """PHYSICS.md §5 [V]: K symmetric with exactly 4 zero-energy modes (global bounce, global pitch, each bogie
+    """docs/theory.md §5 [V]: K symmetric with exactly 4 zero-energy modes (global bounce, global pitch, each bogie
     pitching with its wheels); the named rigid motions lie in its null space."""
     k = veh.stiffness_matrix
     np.testing.assert_array_equal(k, k.T)
@@ -75,7 +75,7 @@ def test_kernels_match_numpy_twins(veh):
 
 @pytest.mark.validation
 def test_high_frequency_mass_limit(veh):
-    """PHYSICS.md §5 [V]: −ω² m_w H_11 → 1 as ω → ∞ (the wheel decouples from the suspension); the error falls
+    """docs/theory.md §5 [V]: −ω² m_w H_11 → 1 as ω → ∞ (the wheel decouples from the suspension); the error falls
     like c_ps/(m_w ω) ≈ 1.5e-4 at 10 kHz."""
     errs = []
     for f in (1e2, 1e3, 1e4):
@@ -87,7 +87,7 @@ def test_high_frequency_mass_limit(veh):
 
 @pytest.mark.validation
 def test_low_frequency_rigid_limit(veh):
-    """PHYSICS.md §5 [V]: −ω² Σ_ij H_ij → 16/M_tot as ω → 0 (rigid bounce under 4 unit forces, each wheel
+    """docs/theory.md §5 [V]: −ω² Σ_ij H_ij → 16/M_tot as ω → 0 (rigid bounce under 4 unit forces, each wheel
     moving 4/(M_tot ω²)); the error ~ ω c_ss/k_ss ≈ 3.5e-4 at ω = 0.01 rad/s."""
     w = 0.01
     val = -(w**2) * veh.receptance(w).sum() * veh.total_mass / 16.0
@@ -95,7 +95,7 @@ def test_low_frequency_rigid_limit(veh):
 
 
 def test_receptance_symmetry_and_reality(veh):
-    """Maxwell-Betti reciprocity H = Hᵀ, and H(−ω) = conj H(ω) (real impulse response; DESIGN.md §2)."""
+    """Maxwell-Betti reciprocity H = Hᵀ, and H(−ω) = conj H(ω) (real impulse response; docs/design.md §2)."""
     w = np.array([0.5, 3.0, 60.0, 1000.0])
     h = veh.receptance(w)
     np.testing.assert_allclose(h, np.swapaxes(h, -1, -2), rtol=1e-12, atol=0)
@@ -113,7 +113,7 @@ def test_impedance_is_inverse_receptance(veh):
 
 @pytest.mark.validation
 def test_natural_frequencies_rigid_rails(veh):
-    """PHYSICS.md §5 [V]: on rigid rails through k_H, 1.047, 1.573, 4.308, 4.352, 8.119 (×2), 163.40 (×4) Hz."""
+    """docs/theory.md §5 [V]: on rigid rails through k_H, 1.047, 1.573, 4.308, 4.352, 8.119 (×2), 163.40 (×4) Hz."""
     f = veh.natural_frequencies()
     np.testing.assert_array_equal(np.round(f[:6], 3), [1.047, 1.573, 4.308, 4.352, 8.119, 8.119])
     np.testing.assert_array_equal(np.round(f[6:], 2), [163.40] * 4)

@@ -1,6 +1,6 @@
 """train: moving-frame vehicle/track interaction, rail unevenness and the pass-by response (seed 003 §2.2, §5.3).
 
-Data flow (DESIGN.md §1): 2.5D rail Green's functions from ``pip_tunnel`` → moving-frame rail receptances
+Data flow (docs/design.md §1): 2.5D rail Green's functions from ``pip_tunnel`` → moving-frame rail receptances
 between axles (Eq. 5) → wheel/rail forces (Eqs. 6-7) → pass-by responses at fixed receivers (Eqs. 8-9).
 """
 from pip_tunnel.moving_frame import MovingFrameGrid

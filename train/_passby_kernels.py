@@ -9,7 +9,7 @@ def _antidiagonal_kernel(h, g, p0, q0, q1, out):
     """Accumulate out[p0 + p + q] += Σ_r h[r, p, q] · g[r, p0 + p, q] for q0 ≤ q < q1.
 
     On the moving-frame grid ω̃_q + k_p v = Δω̃ (j_q + j_p), so summing the product along anti-diagonals
-    p + q = const collects the fixed-frame spectrum at x = 0 (seed Eq. 8, PHYSICS.md §4.2). Columns outside
+    p + q = const collects the fixed-frame spectrum at x = 0 (seed Eq. 8, docs/theory.md §4.2). Columns outside
     [q0, q1) are skipped because the forces vanish there (band limit ω̃_max, seed Eq. 32).
 
     Parameters

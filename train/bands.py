@@ -1,7 +1,7 @@
 """Octave and one-third-octave bands (IEC 61260-1:2014, base 10), band integration and dB references.
 
 Exact band centres and edges are used for every computation; ISO 266 nominal values only label the bands
-(PHYSICS.md §9). Frequencies here are in Hz and spectral densities per Hz.
+(docs/theory.md §9). Frequencies here are in Hz and spectral densities per Hz.
 """
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 from pip_tunnel.config import njit
 
 #: octave ratio of the base-10 system, G = 10^(3/10) (IEC 61260-1:2014 §5.2)
@@ -143,7 +143,7 @@ def fractional_octave_bands(fmin: float, fmax: float, fraction: int = 3) -> Band
     """The bands from the one containing ``fmin`` to the one containing ``fmax`` [Hz].
 
     ``fractional_octave_bands(1, 250)`` gives the 25 one-third-octave bands with nominal centres 1-250 Hz
-    (PHYSICS.md §9 table).
+    (docs/theory.md §9 table).
     """
     b = _fraction(fraction)
     lo = chk.positive("fmin", fmin, "Hz")
@@ -224,7 +224,7 @@ def band_levels(freq, spectrum, bands: Bands) -> np.ndarray:
 
     References
     ----------
-    IEC 61260-1:2014 band edges; PHYSICS.md §9.
+    IEC 61260-1:2014 band edges; docs/theory.md §9.
     """
     f = chk.finite_array("freq", freq)
     if f.ndim != 1 or f.size < 2 or np.any(np.diff(f) <= 0.0):

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 from pip_tunnel.config import fft_backend
 from pip_tunnel.greens import label_str
 from pip_tunnel.moving_frame import MovingFrameGrid
@@ -23,7 +23,7 @@ from .passby import PassbyResult, passby
 from .unevenness import profile_spectrum, rail_profiles
 from .vehicle import Train
 
-#: upper wavelength limit of the FRA fit, 1000 ft [m] (PHYSICS.md §6)
+#: upper wavelength limit of the FRA fit, 1000 ft [m] (docs/theory.md §6)
 FRA_MAX_WAVELENGTH = 304.8
 #: soil receiver components, in the order of the Green's functions
 COMPONENTS = ("u_r", "u_theta", "u_x", "t_r", "t_theta", "t_x")
@@ -89,7 +89,7 @@ def run_passby(model, grid: MovingFrameGrid, *, receivers=("rail1", "rail2"), tr
         Seed of the random profiles (one seed, two uncorrelated rails).
     wavelengths : (float, float), optional
         Profile wavelength band [m]; default (2πv/ω̃_max, min(N Δx̃, 304.8 m)): from the shortest wavelength the
-        force band excites (the seed extrapolates the FRA fit there, PHYSICS.md §6) to the fit's upper limit.
+        force band excites (the seed extrapolates the FRA fit there, docs/theory.md §6) to the fit's upper limit.
     f_max : float
         Highest fixed-frame frequency of interest [Hz] (seed Eq. 32 sets the ω̃ band from it).
     tol : float

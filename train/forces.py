@@ -1,8 +1,8 @@
-"""Wheel/rail contact forces in the moving frame (seed 003 §2.2, Eqs. 1-7; PHYSICS.md §5).
+"""Wheel/rail contact forces in the moving frame (seed 003 §2.2, Eqs. 1-7; docs/theory.md §5).
 
 Rails are numbered 1, 2 (array index 0, 1); the unknowns are ordered [rail 1 axles…, rail 2 axles…], each
 rail block in the axle order of ``axle_positions`` (``Train.axle_positions``: front to back). Displacements
-and forces are positive downward; unevenness E_r > 0 is a bump (DESIGN.md §2).
+and forces are positive downward; unevenness E_r > 0 is a bump (docs/design.md §2).
 
 Spectra are continuous Fourier transforms over t in the moving frame (``MovingFrameGrid.spectrum``): the
 unevenness spectrum is in [m s], the forces in [N s].
@@ -14,14 +14,11 @@ import warnings
 
 import numpy as np
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
+from pip_tunnel.config import WRAP_TOL
 
 from .moving_load import MovingFrameGrid, check_speed
 from .unevenness import axle_phases
-
-#: |H_r(L/2)| / |H_r(0)| above this means the rail response has not decayed within half the moving-frame
-#: window L = 2π/Δk, so the periodic images of the k-sum contaminate the axle-to-axle receptances.
-WRAP_TOL = 1e-3
 
 
 def _uniform_k(k) -> tuple[np.ndarray, float]:
@@ -88,7 +85,7 @@ def axle_rail_receptance(h_tilde, k, axle_positions, *, wrap_tol: float = WRAP_T
 
     References
     ----------
-    Seed 003 Eqs. 1, 5; PHYSICS.md §0.1 (kernel e^{−ik(x_rec − x_src)}), §4.3 (closed-form check).
+    Seed 003 Eqs. 1, 5; docs/theory.md §0.1 (kernel e^{−ik(x_rec − x_src)}), §4.3 (closed-form check).
     """
     h = _rail_blocks(h_tilde)
     k, dk = _uniform_k(k)
@@ -133,7 +130,7 @@ def axle_rail_receptance(h_tilde, k, axle_positions, *, wrap_tol: float = WRAP_T
 
 
 def axle_unevenness(unevenness, omega, axle_positions, speed) -> np.ndarray:
-    """Unevenness under every axle from the profile spectrum of each rail, PHYSICS.md §5 (last item).
+    """Unevenness under every axle from the profile spectrum of each rail, docs/theory.md §5 (last item).
 
     E_{r_i,n}(ω̃) = Ê_i(ω̃) e^{iω̃ x̃_n / v}: the axle at x̃_n meets the profile that the axle at x̃ = 0 meets
     at t + x̃_n/v (a trailing axle, x̃_n < 0, later).
@@ -235,7 +232,7 @@ def wheel_rail_forces(
 
     References
     ----------
-    Seed 003 Eqs. 1-7; PHYSICS.md §5.
+    Seed 003 Eqs. 1-7; docs/theory.md §5.
     """
     v = check_speed(speed, critical_speed=critical_speed, soil_s_speed=soil_s_speed)
     if contact_stiffness == math.inf:

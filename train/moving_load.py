@@ -1,6 +1,6 @@
 """Moving loads on a rail: the closed-form beam on a Kelvin foundation and the moving-frame grid.
 
-Conventions (DESIGN.md §2, PHYSICS.md §0): fields ∝ exp(i(ωt − kx)); moving frame x̃ = x − vt, so the
+Conventions (docs/design.md §2, docs/theory.md §0): fields ∝ exp(i(ωt − kx)); moving frame x̃ = x − vt, so the
 fixed-frame frequency of a moving-frame component (k, ω̃) is ω = ω̃ + kv and H̃(k, ω̃) = H̄(k, ω̃ + kv);
 displacements positive downward, in the direction of the load.
 
@@ -8,9 +8,9 @@ Two things live here:
 
 * ``kelvin_beam_receptance`` and ``moving_load_on_kelvin_beam``: an Euler-Bernoulli rail on a continuous
   spring-dashpot layer on a rigid base (the "rigid floor" limit of the 2.5D model), in the fixed frame and
-  under a moving harmonic load (residue closed form, PHYSICS.md §4.3). They are the exact references for the
+  under a moving harmonic load (residue closed form, docs/theory.md §4.3). They are the exact references for the
   moving-frame machinery of ``forces`` and ``passby``.
-* ``MovingFrameGrid``: the (k, ω̃) sampling of seed 003 §5.2 with the wavenumber sign PHYSICS.md §4.2 shows
+* ``MovingFrameGrid``: the (k, ω̃) sampling of seed 003 §5.2 with the wavenumber sign docs/theory.md §4.2 shows
   to be right (k_p = +Δk j_p, NOT the seed's Eq. 35), and the continuous-Fourier-transform conventions every
   spectrum of the train stage uses.
 """
@@ -22,12 +22,10 @@ from typing import Callable
 
 import numpy as np
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
+from pip_tunnel.config import REAL_ROOT_TOL as _REAL_ROOT_TOL
 from pip_tunnel.moving_frame import MovingFrameGrid  # noqa: F401  (re-exported: train.MovingFrameGrid)
 from pip_tunnel.track import Fastener, Rail
-
-#: A root of P(k) with |Im k| below this fraction of the root scale counts as real (undamped resonance).
-_REAL_ROOT_TOL = 1e-9
 
 
 # ---- speed limits ---------------------------------------------------------------------------------
@@ -61,7 +59,7 @@ def check_speed(speed, *, critical_speed=None, soil_s_speed=None, name: str = "s
         if v >= vc:
             raise ValueError(
                 f"{name} = {v!r} m/s is at or above the critical speed of the track, {vc:.6g} m/s "
-                "(PHYSICS.md §4.3); the steady moving-frame response is resonant there: use v < v_cr"
+                "(docs/theory.md §4.3); the steady moving-frame response is resonant there: use v < v_cr"
             )
     if soil_s_speed is not None:
         cs = chk.positive("soil_s_speed", soil_s_speed, "m/s")
@@ -96,7 +94,7 @@ def kelvin_beam_receptance(rail: Rail, fastener: Fastener, k, omega) -> np.ndarr
 
     References
     ----------
-    PHYSICS.md §4.3 (P(k) = 1/H̄(k, Ω + kv)); anchors/README.md §2.
+    docs/theory.md §4.3 (P(k) = 1/H̄(k, Ω + kv)); tests/data/README.md §2.
     """
     _check_beam(rail, fastener)
     k = chk.finite_array("k", k)
@@ -139,7 +137,7 @@ def moving_load_on_kelvin_beam(rail: Rail, fastener: Fastener, speed, frequency,
     rail : Rail
     fastener : Fastener
     speed : float
-        Load speed v [m/s], ≥ 0 (v = 0 gives the stationary receptance of anchors/README.md §2).
+        Load speed v [m/s], ≥ 0 (v = 0 gives the stationary receptance of tests/data/README.md §2).
     frequency : array_like(float)
         Load frequency Ω/2π [Hz] in the moving frame (of either sign), shape (...F).
     s : array_like(float)
@@ -167,7 +165,7 @@ def moving_load_on_kelvin_beam(rail: Rail, fastener: Fastener, speed, frequency,
 
     References
     ----------
-    PHYSICS.md §4.3 (Mathews 1958/59; Frýba 1972); anchors/README.md §3.
+    docs/theory.md §4.3 (Mathews 1958/59; Frýba 1972); tests/data/README.md §3.
     """
     _check_beam(rail, fastener)
     v = chk.nonnegative("speed", speed, "m/s")
@@ -215,7 +213,7 @@ def _check_beam(rail, fastener) -> None:
 
 
 def _kelvin_roots(ei, m, kf, c, v, big_omega):
-    """Roots k_j of P(k) and P'(k_j) for each Ω; shapes (n_Ω, 4). PHYSICS.md §4.3."""
+    """Roots k_j of P(k) and P'(k_j) for each Ω; shapes (n_Ω, 4). docs/theory.md §4.3."""
     n = big_omega.size
     a2 = np.full(n, -m * v**2 / ei, dtype=np.complex128)
     a1 = (1j * c * v - 2.0 * m * big_omega * v) / ei

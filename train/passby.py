@@ -7,7 +7,7 @@ G_i(k, ω̃) = Σ_n F_{r_i,n}(ω̃) e^{+ik x̃_n}
 discretisations on a :class:`~train.moving_load.MovingFrameGrid` are implemented:
 
 * ``"ifft2"``: the seed's recipe, a 2D inverse FFT whose diagonal is the history at x = 0, with the wavenumber
-  sign k_p = +Δk j_p that PHYSICS.md §4.2 verified (seed Eq. 35 taken literally is wrong);
+  sign k_p = +Δk j_p that docs/theory.md §4.2 verified (seed Eq. 35 taken literally is wrong);
 * ``"antidiagonal"``: since ω̃_q + k_p v = Δω̃ (j_p + j_q), the fixed-frame spectrum at x = 0 is the sum of the
   integrand along anti-diagonals, U(ω_m) = (Δk/2π) Σ_{p+q=m} H̃ G, followed by one 1D inverse FFT: O(N²)
   instead of O(N² log N), it works on a truncated k window and skips the ω̃ columns where the forces vanish.
@@ -31,16 +31,12 @@ from typing import Iterable
 import numpy as np
 import scipy.fft as sfft
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
+from pip_tunnel.config import ALIAS_TOL, IMAG_TOL
 
 from ._passby_kernels import _antidiagonal_kernel
 from .moving_load import MovingFrameGrid
 
-#: warn when more than this fraction of the spectral energy lies beyond the grid's Nyquist frequency π/Δt
-ALIAS_TOL = 1e-3
-#: warn when max|Im u| / max|Re u| of a raw history exceeds this: the unpaired Nyquist row k = −π/Δx̃ or
-#: column ω̃ = −π/Δt carries energy (band edge not resolved), or the inputs are not conjugate-symmetric
-IMAG_TOL = 1e-4
 METHODS = ("auto", "antidiagonal", "ifft2")
 
 
@@ -108,7 +104,7 @@ def force_wavenumber_spectrum(forces, axle_positions, grid: MovingFrameGrid) -> 
 
     References
     ----------
-    Seed 003 Eq. 8 (δ(x̃ − x̃_n) → e^{+ikx̃_n}, PHYSICS.md §0.1).
+    Seed 003 Eq. 8 (δ(x̃ − x̃_n) → e^{+ikx̃_n}, docs/theory.md §0.1).
     """
     f, x = _check_forces(forces, axle_positions, grid)
     phase = np.exp(1j * np.outer(grid.k, x))  # (N_k, n_axles)
@@ -225,7 +221,7 @@ def passby(h_tilde, forces, axle_positions, grid: MovingFrameGrid, *, method: st
 
     References
     ----------
-    Seed 003 Eqs. 8-9, 33-36; PHYSICS.md §4.2 (sign of k), §0.3.
+    Seed 003 Eqs. 8-9, 33-36; docs/theory.md §4.2 (sign of k), §0.3.
     """
     chk.one_of("method", method, METHODS)
     method = "antidiagonal" if method == "auto" else method
@@ -278,7 +274,7 @@ def third_octave_velocity_levels(result: PassbyResult, fmin: float = 1.0, fmax: 
     """One-third-octave velocity levels L_v = 10 log10(v²_band / v_0²) [dB re 1e-8 m/s] (seed Fig. 17).
 
     v²_band = (1/T) ∫_band 2|V(f)|² df: the band share of the time-averaged mean square over the record
-    (Parseval, PHYSICS.md §7.2: ∫ v² dt = ∫_0^∞ 2|V|² df), T = ``duration`` (default the grid's NΔt, the seed's
+    (Parseval, docs/theory.md §7.2: ∫ v² dt = ∫_0^∞ 2|V|² df), T = ``duration`` (default the grid's NΔt, the seed's
     "normalised by the 8.54 s signal length").
 
     Parameters

@@ -1,10 +1,10 @@
 """Vertical rail unevenness: FRA spectra, seeded random profiles, measured data, moving-frame spectra.
 
 Units: profiles r(x) [m] positive up as a bump on the rail head (a bump pushes the wheel up, i.e. against the
-downward-positive displacements, so E_r > 0 is a bump, PHYSICS.md §5); spatial angular frequency
+downward-positive displacements, so E_r > 0 is a bump, docs/theory.md §5); spatial angular frequency
 (wavenumber) Ω [rad/m]; PSDs one-sided, σ² = ∫_0^∞ S_v(Ω) dΩ, in m²/(rad/m).
 
-The FRA class table is tagged [L] in PHYSICS.md §6 (recalled from FRA / Hamid & Yang 1981 via Lei & Noda
+The FRA class table is tagged [L] in docs/theory.md §6 (recalled from FRA / Hamid & Yang 1981 via Lei & Noda
 2002, not re-read from the original): verify it against Lei & Noda (2002) Table 2 before relying on the
 absolute level. The tests check this module against the closed forms derived from that table, not against
 an independent copy of it.
@@ -18,11 +18,11 @@ import warnings
 import numpy as np
 import scipy.fft
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 from pip_tunnel.config import njit
 
 #: FRA vertical-profile parameters per class: (A_v [cm² rad/m], Ω_c [rad/m]); class 6 is the best track.
-#: PHYSICS.md §6 [L]; the fit is meant for wavelengths of about 1.5-300 m.
+#: docs/theory.md §6 [L]; the fit is meant for wavelengths of about 1.5-300 m.
 FRA_VERTICAL = {
     1: (1.2107, 0.8245),
     2: (1.0181, 0.8245),
@@ -61,7 +61,7 @@ def fra_psd(track_class: int, wavenumber) -> np.ndarray:
 
     References
     ----------
-    FRA / Hamid & Yang (1981), as used by Lei & Noda (2002) [L]; PHYSICS.md §6.
+    FRA / Hamid & Yang (1981), as used by Lei & Noda (2002) [L]; docs/theory.md §6.
     """
     ka, wc = _fra_params(track_class)
     om = chk.finite_array("wavenumber", wavenumber)
@@ -96,7 +96,7 @@ def fra_band_variance(track_class: int, k1, k2) -> np.ndarray:
 
     References
     ----------
-    PHYSICS.md §6 [D, V].
+    docs/theory.md §6 [D, V].
     """
     ka, wc = _fra_params(track_class)
     a = chk.finite_array("k1", k1)
@@ -211,7 +211,7 @@ def random_profile(track_class: int, length: float, dx: float, seed, wavelengths
 
     References
     ----------
-    PHYSICS.md §6 (random-phase generation; Cantero TTB-2D ``B19_GenerateProfile.m`` uses the same IFFT
+    docs/theory.md §6 (random-phase generation; Cantero TTB-2D ``B19_GenerateProfile.m`` uses the same IFFT
     construction [S]).
     """
     n, nfft, dx, var = _fra_setup(track_class, length, dx, wavelengths)
@@ -309,7 +309,7 @@ def moving_frame_psd(track_class: int, omega_tilde, speed: float) -> np.ndarray:
 
     References
     ----------
-    PHYSICS.md §6 [D].
+    docs/theory.md §6 [D].
     """
     v = chk.positive("speed", speed, "m/s")
     w = chk.finite_array("omega_tilde", omega_tilde)
@@ -374,7 +374,7 @@ def profile_spectrum(x, r, omega_tilde, speed: float) -> np.ndarray:
 
     References
     ----------
-    Seed 003 Eqs. 4 and 6; PHYSICS.md §5 (last item) with the 1/v Jacobian of x = v t made explicit.
+    Seed 003 Eqs. 4 and 6; docs/theory.md §5 (last item) with the 1/v Jacobian of x = v t made explicit.
     """
     x, r, dx = _check_profile(x, r)
     v = chk.positive("speed", speed, "m/s")
@@ -389,7 +389,7 @@ def axle_profile_spectra(x, r, omega_tilde, speed: float, axle_positions) -> np.
     """Unevenness spectra at every axle, E_r,n(ω̃) = E_0(ω̃) e^{+iω̃ x̃_n / v} (seed Eq. 6, E_r).
 
     An axle at x̃_n < 0 is at x = x̃_n + v t, so it meets each point of the profile −x̃_n/v later than the
-    leading axle: the delay gives the factor e^{−iω̃(−x̃_n/v)} = e^{+iω̃x̃_n/v} (PHYSICS.md §5).
+    leading axle: the delay gives the factor e^{−iω̃(−x̃_n/v)} = e^{+iω̃x̃_n/v} (docs/theory.md §5).
 
     Parameters
     ----------
@@ -412,7 +412,7 @@ def axle_profile_spectra(x, r, omega_tilde, speed: float, axle_positions) -> np.
 
 
 def axle_phases(omega_tilde, axle_positions, speed: float) -> np.ndarray:
-    """e^{+iω̃ x̃_n / v}, shape ``(n_axles,) + omega_tilde.shape``: the delay of axle n behind x̃ = 0 (PHYSICS.md §5)."""
+    """e^{+iω̃ x̃_n / v}, shape ``(n_axles,) + omega_tilde.shape``: the delay of axle n behind x̃ = 0 (docs/theory.md §5)."""
     xa = chk.finite_array("axle_positions", axle_positions)
     if xa.ndim != 1:
         raise ValueError(f"axle_positions must be 1-D, got shape {xa.shape}")

@@ -1,9 +1,9 @@
 """Lei & Noda 2D half-vehicle (10 DOF) and trains of such cars.
 
 One 2D model runs on each rail, with half masses and inertias (seed 003 §2.2, Table 6). Vertical
-displacements are positive downward (the direction of the wheel load), DESIGN.md §2; the displacement of a
+displacements are positive downward (the direction of the wheel load), docs/design.md §2; the displacement of a
 rigid body at longitudinal position x is z + x φ, with x positive towards the front of the car (the direction
-of travel). PHYSICS.md §5 gives the assembly implemented here.
+of travel). docs/theory.md §5 gives the assembly implemented here.
 
 Degrees of freedom, in this order (``Vehicle.DOF_NAMES``)::
 
@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import scipy.linalg
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 from pip_tunnel.config import njit
 
 N_DOF = 10
@@ -122,7 +122,7 @@ class Vehicle:
 
     References
     ----------
-    Lei & Noda, JSV 258 (2002) 147-165 [L]; seed 003 §2.2 and Table 6; PHYSICS.md §5.
+    Lei & Noda, JSV 258 (2002) 147-165 [L]; seed 003 §2.2 and Table 6; docs/theory.md §5.
     """
 
     wheel_mass: float
@@ -220,7 +220,7 @@ class Vehicle:
 
     # ---- matrices ---------------------------------------------------------------------------------
     def _connection_vectors(self) -> tuple[list[np.ndarray], list[np.ndarray]]:
-        """Elongation vectors a (δ = aᵀq) of the two secondary and four primary suspensions (PHYSICS.md §5)."""
+        """Elongation vectors a (δ = aᵀq) of the two secondary and four primary suspensions (docs/theory.md §5)."""
         xb = self.bogie_positions
         xw = self.axle_offsets
         secondary, primary = [], []
@@ -288,7 +288,7 @@ class Vehicle:
 
         References
         ----------
-        Seed 003 Eqs. 2-3; PHYSICS.md §5.
+        Seed 003 Eqs. 2-3; docs/theory.md §5.
         """
         w = _omega_array(omega)
         if np.any(w == 0.0):
@@ -351,7 +351,7 @@ class Vehicle:
         -------
         ndarray(float), shape (10,)
             Ascending. For the seed vehicle: 1.047, 1.573, 4.308, 4.352, 8.119 (×2), 163.40 (×4) Hz
-            (PHYSICS.md §5).
+            (docs/theory.md §5).
         """
         kh = self.contact_stiffness if contact_stiffness is None else contact_stiffness
         kh = chk.positive("contact_stiffness", kh, "N/m")

@@ -7,7 +7,7 @@ Run ``python validation/dispersion.py [--quick] [--out DIR]``. It writes
 
 with the lines of constant ω̃ for v = 25 m/s, the soil's S- and P-wave lines and the 2D (k = 0) floor-mode
 frequencies marked at k = 0; and it prints the table of 2D floor modes (rigid and pinned junction, with the
-seed rails and with the rails decoupled) beside PHYSICS.md §3.5b and beside seed 003 §5.4.
+seed rails and with the rails decoupled) beside docs/theory.md §3.5b and beside seed 003 §5.4.
 
 Coordinates: θ = 0 is the +y side of the floor (rail 2's side, rail 1 is at y = −0.75 m). The seed loads "the
 right rail"; by the mirror symmetry of the model, rail 1 seen at θ = 0 is rail 2 seen at θ = π, so the
@@ -39,7 +39,7 @@ F_TILDE = (0.0, 20.0, 40.0, 60.0, 80.0)
 GRID = {"default": (np.linspace(-3.0, 3.0, 121), np.arange(1.0, 80.0 + 1e-9, 0.5)),
         "quick": (np.linspace(-3.0, 3.0, 31), np.linspace(1.0, 80.0, 40))}
 
-#: PHYSICS.md §3.5b (independent 2D calculation, rails decoupled): (mode, symmetry, f′ [Hz], ζ or None)
+#: docs/theory.md §3.5b (independent 2D calculation, rails decoupled): (mode, symmetry, f′ [Hz], ζ or None)
 PHYSICS_2D = {
     "rigid": (("S1", "S", 11.95, 0.025), ("A1", "A", 33.38, 0.057), ("S2", "S", 67.6, 0.075)),
     "pinned": (("S1", "S", 6.10, None), ("A1", "A", 24.35, None), ("S2", "S", 54.96, None)),
@@ -109,7 +109,7 @@ def mode_table(model, f_max: float = 80.0, df: float = 0.25) -> list[dict]:
 
 
 def format_table(rows) -> str:
-    """The mode table beside PHYSICS.md §3.5b and the seed's labels, as text."""
+    """The mode table beside docs/theory.md §3.5b and the seed's labels, as text."""
     ref = {(j, m): (f, z) for j, modes in PHYSICS_2D.items() for m, _, f, z in modes}
     lines = ["2D (k = 0) coupled floor modes, hard soil, floor load: centre (S) / pair ±b/4 in antiphase (A)",
              f"{'junction':8} {'rails':9} {'mode':4} {'sym':3} {'order':5} {'f′ AAA':>9} {'ζ AAA':>7} "
@@ -137,12 +137,12 @@ def verdict(rows) -> str:
     seq = "".join(order[:3])
     band = sorted(r["mode"] for r in rows if r["junction"] == "rigid" and r["rails"] == "seed" and 25 <= r["f"] <= 35)
     if seq == "SAS":
-        what = ("The 2.5D model supports PHYSICS.md §3.5b: symmetric, antisymmetric, symmetric (S1, A1, S2). "
+        what = ("The 2.5D model supports docs/theory.md §3.5b: symmetric, antisymmetric, symmetric (S1, A1, S2). "
                 "It does not support seed 003 §5.4 (1st and 3rd antisymmetric, 2nd symmetric).")
     elif seq == "ASA":
         what = "The 2.5D model supports seed 003 §5.4 (antisymmetric, symmetric, antisymmetric)."
     else:
-        what = f"The 2.5D model gives the order {seq!r}, which matches neither PHYSICS.md §3.5b nor seed 003 §5.4."
+        what = f"The 2.5D model gives the order {seq!r}, which matches neither docs/theory.md §3.5b nor seed 003 §5.4."
     return (f"Symmetry order of the first three modes (rigid junction, seed rails): {' '.join(order[:3])}. {what} "
             f"Floor modes in 25-35 Hz (where the seed's absorbers are tuned): {', '.join(band) or 'none'}.")
 

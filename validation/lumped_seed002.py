@@ -56,7 +56,7 @@ def report(ga_population: int = 50, ga_generations: int = 150, seed: int = 1) ->
     rows.append(("modal damping ratio of mode 1 [-]", "not given", round(zeta1, 5),
                  "from the Table 3 dampings; bare peak ~ 1/(2 zeta) = %.0f x static" % (1 / (2 * zeta1))))
     rows.append(("equivalent SDOF mass of mode 1 at the DVA [kg]", "not given", round(m_eq),
-                 "PHYSICS.md §8, m_eq = 1/(a.phi_1)^2"))
+                 "docs/theory.md §8, m_eq = 1/(a.phi_1)^2"))
 
     for m, k_p, c_p, j1_p, j2_p in TABLE7:
         r = optimise_dva(miner, m, seed=seed, population=ga_population, generations=ga_generations)

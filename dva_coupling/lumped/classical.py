@@ -1,6 +1,6 @@
 """Classical tuning of a single viscous dynamic vibration absorber (DVA) on an SDOF primary.
 
-Notation (PHYSICS.md §8): primary (m, k, c), ω_p = sqrt(k/m), ζ_p = c/(2 m ω_p) (viscous); absorber
+Notation (docs/theory.md §8): primary (m, k, c), ω_p = sqrt(k/m), ζ_p = c/(2 m ω_p) (viscous); absorber
 (m_a = μ m, k_a, c_a), ω_a = sqrt(k_a/m_a); tuning f = ω_a/ω_p; frequency ratio g = ω/ω_p; absorber
 damping ratio ζ = c_a/(2 m_a ω_a), referred to the absorber's own frequency (Warburton, Asami). Every
 optimum is returned as ``(f, ζ)`` in that convention.
@@ -29,7 +29,7 @@ import math
 import numpy as np
 from scipy import linalg, optimize
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 
 EXCITATIONS = ("force", "base")
 
@@ -70,7 +70,7 @@ def den_hartog(mass_ratio: float) -> tuple[float, float]:
 
     References
     ----------
-    Den Hartog 1956; PHYSICS.md §8 table; seed 001 Eq. 11.
+    Den Hartog 1956; docs/theory.md §8 table; seed 001 Eq. 11.
     """
     mu, _ = _check_common(mass_ratio)
     return 1.0 / (1.0 + mu), math.sqrt(3.0 * mu / (8.0 * (1.0 + mu)))
@@ -84,7 +84,7 @@ def krenk(mass_ratio: float) -> tuple[float, float]:
 
     References
     ----------
-    Krenk 2005, J. Appl. Mech. 72:936; PHYSICS.md §8.
+    Krenk 2005, J. Appl. Mech. 72:936; docs/theory.md §8.
     """
     mu, _ = _check_common(mass_ratio)
     return 1.0 / (1.0 + mu), math.sqrt(mu / (2.0 * (1.0 + mu)))
@@ -93,7 +93,7 @@ def krenk(mass_ratio: float) -> tuple[float, float]:
 def fixed_point_base(mass_ratio: float) -> tuple[float, float]:
     """Fixed-point tuning for harmonic base acceleration → relative displacement (Warburton 1982).
 
-    f = sqrt(1 − μ/2)/(1+μ), ζ = sqrt(3μ / (8(1+μ)(1 − μ/2))); PHYSICS.md §8 table. Valid for μ < 2.
+    f = sqrt(1 − μ/2)/(1+μ), ζ = sqrt(3μ / (8(1+μ)(1 − μ/2))); docs/theory.md §8 table. Valid for μ < 2.
     """
     mu, _ = _check_common(mass_ratio)
     if mu >= 2.0:
@@ -161,7 +161,7 @@ def primary_frf(freq_ratio, mass_ratio, tuning, damping, primary_damping=0.0, ex
 
     References
     ----------
-    PHYSICS.md §8 (|Xk/F|² formula, which |primary_frf|² reproduces for ζ_p = 0).
+    docs/theory.md §8 (|Xk/F|² formula, which |primary_frf|² reproduces for ζ_p = 0).
     """
     mu, zp = _check_common(mass_ratio, primary_damping, excitation)
     f, z = _check_tuning(tuning, damping)
@@ -259,7 +259,7 @@ def hinf_optimum(mass_ratio: float, primary_damping: float = 0.0, excitation: st
 
     References
     ----------
-    Nishihara & Asami 2002 (JVA 124:576); PHYSICS.md §8 exact H∞ table.
+    Nishihara & Asami 2002 (JVA 124:576); docs/theory.md §8 exact H∞ table.
     """
     mu, zp = _check_common(mass_ratio, primary_damping, excitation)
     start = den_hartog(mu) if excitation == "force" else fixed_point_base(mu)
@@ -285,7 +285,7 @@ def hinf_optimum(mass_ratio: float, primary_damping: float = 0.0, excitation: st
 def hinf_damping_nishihara(mass_ratio: float) -> float:
     """Closed-form exact-H∞ damping ratio of Nishihara & Asami, ζ = ¼ sqrt((8 + 9μ − 4 sqrt(4+3μ))/(1+μ)).
 
-    PHYSICS.md §8 (verified to 8 digits there); used as an independent check of :func:`hinf_optimum`.
+    docs/theory.md §8 (verified to 8 digits there); used as an independent check of :func:`hinf_optimum`.
     """
     mu, _ = _check_common(mass_ratio)
     return 0.25 * math.sqrt((8.0 + 9.0 * mu - 4.0 * math.sqrt(4.0 + 3.0 * mu)) / (1.0 + mu))
@@ -307,7 +307,7 @@ def h2_norm(mass_ratio, tuning, damping, primary_damping=0.0, excitation="force"
 
     References
     ----------
-    PHYSICS.md §8 (minimised force values 22.1599, 13.96575, 9.821046, 6.876907 for μ = 0.02 ... 0.2).
+    docs/theory.md §8 (minimised force values 22.1599, 13.96575, 9.821046, 6.876907 for μ = 0.02 ... 0.2).
     """
     mu, zp = _check_common(mass_ratio, primary_damping, excitation)
     f, z = _check_tuning(tuning, damping)
@@ -348,7 +348,7 @@ def h2_optimum(mass_ratio: float, excitation: str = "force", primary_damping: fl
     References
     ----------
     Undamped force: f = sqrt(1+μ/2)/(1+μ), ζ = sqrt(μ(4+3μ)/(8(1+μ)(2+μ))); undamped base (Warburton 1982):
-    f = sqrt(1−μ/2)/(1+μ), ζ = sqrt(μ(1−μ/4)/(4(1+μ)(1−μ/2))). PHYSICS.md §8; damped primary: Asami,
+    f = sqrt(1−μ/2)/(1+μ), ζ = sqrt(μ(1−μ/4)/(4(1+μ)(1−μ/2))). docs/theory.md §8; damped primary: Asami,
     Nishihara & Baz 2002 (numerical here).
     """
     mu, zp = _check_common(mass_ratio, primary_damping, excitation)
@@ -383,7 +383,7 @@ def modal_damping(mass_ratio, tuning, damping, primary_damping=0.0) -> np.ndarra
 
     References
     ----------
-    Krenk 2005 (equal modal damping for f = 1/(1+μ), ζ < ζ_b); PHYSICS.md §8 (μ = 0.05: 0.0682 for
+    Krenk 2005 (equal modal damping for f = 1/(1+μ), ζ < ζ_b); docs/theory.md §8 (μ = 0.05: 0.0682 for
     Den Hartog, 0.0788 for Krenk).
     """
     mu, zp = _check_common(mass_ratio, primary_damping)

@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 
 from . import mdof
 

@@ -27,7 +27,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy import optimize
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 from pip_tunnel.config import njit
 
 from . import mdof

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import differential_evolution, least_squares, minimize
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 
 #: seed 000, Table 1: added mass M [kg] and measured first natural frequency [Hz]
 SEED000_TABLE1_MASS = np.array([0.0, 0.669, 1.100, 1.521, 1.881, 3.115])

@@ -31,7 +31,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 
 from . import _impact_kernel as _k
 

@@ -2,7 +2,7 @@
 
 The coordinates are generic (translations [m] with masses [kg], or rotations [rad] with inertias [kg m²];
 the formulas are the same). Harmonic responses are complex amplitudes of x(t) = Re(X e^{iωt}), so a
-receptance is H(ω) = (K + iωC − ω²M)⁻¹ (DESIGN.md §2: ∂t → iω).
+receptance is H(ω) = (K + iωC − ω²M)⁻¹ (docs/design.md §2: ∂t → iω).
 
 These are small dense systems (a handful of DOFs) evaluated on a few thousand frequencies: a stacked
 ``numpy.linalg.solve`` is already vectorised, so no numba kernel is used here (the time-domain harvester
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 
 from . import classical
 
@@ -212,7 +212,7 @@ def equivalent_sdof(mass, stiffness, mode: int, dof: int) -> tuple[float, float,
 
     References
     ----------
-    Seed 001, Eqs. 6-10; PHYSICS.md §8 (m_eq = 1/φ_{j*k}² for mass-normalised modes).
+    Seed 001, Eqs. 6-10; docs/theory.md §8 (m_eq = 1/φ_{j*k}² for mass-normalised modes).
     """
     omega, phi = modal_analysis(mass, stiffness)
     n = phi.shape[0]

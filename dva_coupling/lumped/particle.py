@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pip_tunnel import _checks as chk
+from pip_tunnel import checks as chk
 
 from .impact import ContactLaw, Container, ImpactMass, ImpactSystem, Oscillator, Primary
 
