@@ -72,6 +72,13 @@ QS_K_MIN = 3.0
 #: tests/test_moving_greens.py against direct evaluation (≤ 1e-6 of the row's largest value)
 QS_NODES = 12
 
+# ---- wavenumber integrals (pip_tunnel.kx_integrals, pip_tunnel.lattice) ------------------------------
+#: near-real poles closer to the real axis than this many grid steps Δk are subtracted and integrated exactly;
+#: broader ones are left to the trapezoid sum (their periodic images decay like e^{−2π·width}, 4 % of their
+#: own, small, share at 0.5). Subtracting broader ones (AAA's stand-ins for branch cuts) fits clusters of
+#: poles jointly and was measured to lose accuracy (tests/test_lattice.py).
+SHARP_POLE_WIDTH = 0.5
+
 # ---- train: moving loads, forces, pass-by ------------------------------------------------------------
 #: a root of P(k) (beam on a Kelvin foundation under a moving load) with |Im k| below this fraction of the
 #: root scale counts as real (undamped resonance)

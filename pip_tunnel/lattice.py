@@ -1,0 +1,445 @@
+"""The double-deck model on the fixed-frame lattice of a pass-by grid: what the absorber stage needs, nothing more.
+
+A :class:`~pip_tunnel.moving_frame.MovingFrameGrid` samples k_j = jΔk and ω̃_q = qΔω̃ with Δω̃ = vΔk, so every
+moving-frame point (k_p, ω̃_q) is the fixed-frame point (k_p, ω_{p+q}), ω_m = mΔω̃ (docs/theory.md §0.3, §4.2).
+Two symmetries of the model (both tested in tests/test_double_deck.py and tests/test_lattice.py),
+
+* H̄(−k, −ω) = conj H̄(k, ω) (real signals, hysteretic damping with sgn ω), and
+* H̄(−k, ω) = P H̄(k, ω) with P = +1 for vertical rail and floor responses and for the soil components
+  u_r, u_θ, t_r, t_θ, P = −1 for u_x and t_x (the structure is invariant under x → −x),
+
+reduce every value the absorber stage uses to the quadrant j ≥ 0, m ≥ 0. One model evaluation at a quadrant
+point, with the rails and the candidate floor positions as sources, serves both uses of that point:
+
+1. **moving frame, rail sources** (forces and the pass-by of the train, seed 003 Eqs. 5-9): rails and floor
+   points on the structural window (rows j ≤ J_struct), the soil strip on the points that can reach it,
+   fixed-frame ω ≤ ω_strip and |k| ≤ K(ω) = sqrt((ω/c_s)² + (ln(1/tol)/(r − a))²) (beyond K the field at
+   radius r has decayed below ``tol``);
+2. **fixed frame, floor sources** (the absorbers, fixed in space, couple at fixed-frame ω with fixed-frame
+   kernels in x, seed Eqs. 24-30 as corrected in docs/theory.md §10.11): per column ω_m ≤ ω_abs the k-samples
+   of every floor-source response are reduced to x-kernels at the requested offsets by
+   :func:`pip_tunnel.kx_integrals.kernel_transform`, with the column's near-real poles subtracted (found by
+   AAA and refined with extra samples): the kernels are those of ONE absorber row, not of its periodic
+   images at the window length L = NΔx̃ (which a plain k-sum gives, 10-40 % off for the seed's undamped
+   concrete at 30 Hz; tests/test_lattice.py).
+
+Rows beyond ``k_interp`` whose responses are smooth in ω (checked a posteriori on each row) are stored as
+Chebyshev interpolants in ω (``QS_NODES`` nodes on (0, W_j] plus ω = 0), as in
+:mod:`pip_tunnel.moving_greens`; the rest are evaluated point by point.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import checks as chk
+from ._moving_windows import barycentric, chebyshev_nodes, structural_k_window
+from .config import QS_K_MIN, QS_NODES, SHARP_POLE_WIDTH
+from .greens import SOIL_COMPONENTS, label_str
+from .kx_integrals import fit_residues, kernel_transform, near_real_poles, refine_poles, refinement_points
+from .moving_frame import MovingFrameGrid
+
+__all__ = ["LatticeSpec", "LatticeGreens", "lattice_greens", "SOIL_PARITY"]
+
+
+def kelvin_receptance(rail, fastener, k, omega):
+    """Rail on a rigid floor: 1/(EI k⁴ − m ω² + k_f + iω c_f) [m²/N] (docs/theory.md §4.3)."""
+    return 1.0 / (rail.bending_stiffness * k**4 - rail.mass_per_length * omega**2 + fastener.stiffness
+                  + 1j * omega * fastener.damping)
+
+#: k-parity P of the soil components (u_r, u_θ, u_x, t_r, t_θ, t_x) under x → −x
+SOIL_PARITY = np.array([1, 1, -1, 1, 1, -1])
+#: a posteriori check of an interpolated row: largest error at the check points relative to the row's peak
+INTERP_TOL = 1e-4
+#: lattice columns evaluated per model call
+COLUMNS_PER_CHUNK = 8
+
+
+@dataclass(frozen=True)
+class LatticeSpec:
+    """What to evaluate on the lattice of ``grid``.
+
+    Parameters
+    ----------
+    grid : MovingFrameGrid
+    floor_points : tuple of float
+        Candidate absorber positions y on the floor [m] (sources and receivers).
+    strip : tuple of (float, float)
+        Soil receivers (r [m], θ [rad]) of the energy strip (may be empty).
+    omega_tilde_max : float
+        Band of the forces |ω̃| ≤ ω̃_max [rad/s] (seed Eq. 32).
+    omega_max : float
+        Fixed-frame band of the absorber coupling and of the strip energy, 0 ≤ ω ≤ ω_max [rad/s].
+    k_struct : float
+        Structural window |k| ≤ k_struct [rad/m]; beyond it the rails see a rigid floor (Kelvin beam) and
+        the floor responses are negligible (:func:`pip_tunnel._moving_windows.structural_k_window`).
+    separations : tuple of float
+        Floor-to-floor kernel separations x ≥ 0 [m].
+    offsets : tuple of float
+        Floor-to-strip and floor-to-rail kernel offsets x ≥ 0 [m] (receiver at x = 0, source at ∓x).
+    tol : float
+        Truncation tolerance (soil k window, interpolation check), in (0, 0.1].
+    k_interp : float
+        Rows with |k| above this may be interpolated in ω [rad/m].
+    """
+
+    grid: MovingFrameGrid
+    floor_points: tuple
+    strip: tuple
+    omega_tilde_max: float
+    omega_max: float
+    k_struct: float
+    separations: tuple
+    offsets: tuple
+    tol: float = 1e-4
+    k_interp: float = QS_K_MIN
+
+    @property
+    def n_struct_rows(self) -> int:
+        """J_struct + 1: lattice rows j = 0..J_struct [-]."""
+        return int(math.floor(self.k_struct / self.grid.dk + 1e-9)) + 1
+
+    @property
+    def q_max(self) -> int:
+        """Largest |q| of the force band [-]."""
+        return int(math.floor(self.omega_tilde_max / self.grid.domega + 1e-9))
+
+    @property
+    def m_max(self) -> int:
+        """Largest lattice column m of the fixed-frame band ω ≤ ω_max [-]."""
+        return int(math.floor(self.omega_max / self.grid.domega + 1e-9))
+
+
+@dataclass(frozen=True)
+class LatticeGreens:
+    """The model on the quadrant lattice (module docstring).
+
+    Attributes
+    ----------
+    spec : LatticeSpec
+    struct_labels : tuple of str
+        Structural functions from rail sources, rows of ``struct``: ``"<receiver><-<rail>"`` (rails and floor
+        points).
+    struct : ndarray(complex), shape (n_fun, J_struct + 1, m_struct + 1)
+        Vertical displacement (down) per unit vertical load on a rail (down) [m²/N] at (k_j, ω_m), complete
+        over rows j ≤ J_struct and columns m ≤ m_struct = J_struct + q_max (interpolated rows filled in).
+    strip : ndarray(complex64), shape (n_strip, 6, 2, J_soil + 1, m_max + 1)
+        Soil components (u_r, u_θ, u_x [m²/N], t_r, t_θ, t_x [1/m], t = σ·e_r) at the strip receivers per unit
+        load on rail 1 and rail 2; zero beyond the soil window K(ω_m).
+    kernel_ff : ndarray(complex), shape (n_y, n_y, m_max + 1, n_sep)
+        Fixed-frame floor-to-floor kernels h(x, ω_m) [m/N] (x = separations).
+    kernel_strip : ndarray(complex64), shape (n_y, n_strip, 6, m_max + 1, n_off)
+        Fixed-frame floor-to-strip kernels [m/N and Pa/N] at receiver offsets x (receiver at 0, source at −x;
+        the source at +x follows from the parity :data:`SOIL_PARITY`).
+    kernel_rails : ndarray(complex), shape (n_y, 2, m_max + 1, n_off)
+        Fixed-frame floor-to-rail kernels [m/N].
+    poles : list of ndarray(complex)
+        Near-real poles subtracted in each column m ≤ m_max [rad/m].
+    meta : dict
+        Counts and timings.
+    """
+
+    spec: LatticeSpec
+    struct_labels: tuple
+    struct: np.ndarray
+    strip: np.ndarray
+    kernel_ff: np.ndarray
+    kernel_strip: np.ndarray
+    kernel_rails: np.ndarray
+    poles: list
+    meta: dict = field(default_factory=dict)
+
+    # ---- the moving frame, rail sources -------------------------------------------------------------
+    def struct_index(self, receiver, rail: int) -> int:
+        return self.struct_labels.index(f"{label_str(receiver)}<-rail{rail + 1}")
+
+    def rails_h_tilde(self, rail, fastener) -> np.ndarray:
+        """H̃ between the rails on the whole grid (2, 2, N, N) [m²/N] for ``train.train_forces``: the lattice
+        inside the structural window, the rigid-floor (Kelvin) receptance beyond, 0 outside the force band."""
+        g, sp = self.spec.grid, self.spec
+        n = g.n
+        out = np.zeros((2, 2, n, n), complex)
+        jq = g.j
+        band = np.flatnonzero(np.abs(jq) <= sp.q_max)
+        P, Q = np.meshgrid(np.arange(n), band, indexing="ij")
+        jp, m = jq[P], jq[P] + jq[Q]
+        kel = kelvin_receptance(rail, fastener, g.k[P], g.domega * m.astype(float))
+        inside = np.abs(jp) < sp.n_struct_rows
+        for a in range(2):
+            for b in range(2):
+                vals = kel.copy() if a == b else np.zeros_like(kel)
+                i = self.struct_index(f"rail{a + 1}", b)
+                vals[inside] = self.quadrant_value(self.struct[i], jp[inside], m[inside], parity=1)
+                out[a, b][:, band] = vals
+        return out
+
+    @staticmethod
+    def quadrant_value(table, jp, m, parity: int):
+        """H̄(k_p, ω_m) from quadrant ``table[j, m]`` (j, m ≥ 0): parity for k < 0, conjugate for ω < 0."""
+        jp, m = np.asarray(jp), np.asarray(m)
+        v = table[np.abs(jp), np.abs(m)]
+        flip = (jp < 0) ^ (m < 0)
+        if parity != 1:
+            v = np.where(flip, parity * v, v)
+        return np.where(m < 0, np.conj(v), v)
+
+
+# ---------------------------------------------------------------------------------------------------
+def _labels(spec):
+    rails = ("rail1", "rail2")
+    floor = tuple(("floor", float(y)) for y in spec.floor_points)
+    soil = tuple(("soil", float(r), float(t)) for r, t in spec.strip)
+    return rails, floor, soil
+
+
+def _interp_rows(model, spec, sources, receivers, progress):
+    """Phase 1: Chebyshev node values of the rows that pass the smoothness check; returns
+    (rows, W, node values (n_rows, nR, nS, QS_NODES + 1) with the ω = 0 value last)."""
+    g = spec.grid
+    j0 = int(math.ceil(spec.k_interp / g.dk))
+    cand = np.arange(max(j0, 1), spec.n_struct_rows)
+    if cand.size == 0:
+        return np.zeros(0, int), np.zeros(0), None
+    W = (cand + spec.q_max).astype(float) * g.domega
+    W = np.maximum(W, spec.m_max * g.domega)
+    nodes = chebyshev_nodes(W, QS_NODES)
+    checks = 0.5 * (nodes[:, 2:11:4] + nodes[:, 3:12:4])  # three points between nodes
+    kc = g.dk * cand
+    kk = np.concatenate([np.repeat(kc, QS_NODES), kc, np.repeat(kc, checks.shape[1])])
+    ww = np.concatenate([nodes.ravel(), np.zeros(cand.size), checks.ravel()])
+    st, _ = model.evaluate(kk, ww, sources, receivers)
+    n = cand.size
+    vn = st[..., : n * QS_NODES].reshape(st.shape[:2] + (n, QS_NODES))
+    v0 = st[..., n * QS_NODES: n * (QS_NODES + 1)]
+    vc = st[..., n * (QS_NODES + 1):].reshape(st.shape[:2] + (n, checks.shape[1]))
+    ok = np.ones(n, bool)
+    for i in range(n):
+        ip = barycentric(nodes[i], vn[:, :, i], checks[i])
+        peak = np.maximum(np.max(np.abs(vn[:, :, i]), axis=-1), np.max(np.abs(vn)) * 1e-12)
+        ok[i] = np.all(np.max(np.abs(ip - vc[:, :, i]), axis=-1) <= INTERP_TOL * peak)
+    if progress:
+        progress(f"lattice: {int(ok.sum())} of {n} rows beyond |k| = {spec.k_interp:g} rad/m interpolated in ω")
+    # a failing row splits the interpolated set: keep only the rows above the last failure
+    last_bad = np.flatnonzero(~ok)
+    keep = np.arange(n) > (last_bad[-1] if last_bad.size else -1)
+    vals = np.concatenate([vn, v0[..., None]], axis=-1)[:, :, keep]
+    return cand[keep], W[keep], np.moveaxis(vals, 2, 0)
+
+
+def _soil_window(model, spec, m):
+    """K(ω_m) [rad/m] of the strip (module docstring, item 1)."""
+    if not spec.strip:
+        return -1.0
+    r_min = min(r for r, _ in spec.strip)
+    decay = math.log(1.0 / spec.tol) / (r_min - model.radius)
+    ks = m * spec.grid.domega / model.soil.s_speed
+    return math.sqrt(ks * ks + decay * decay)
+
+
+def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
+    """Evaluate ``model`` on the lattice of ``spec`` (module docstring).
+
+    Parameters
+    ----------
+    model : DoubleDeckTunnel
+    spec : LatticeSpec
+    progress : callable(str), optional
+        Receives one line per stage and per tenth of the columns.
+
+    Returns
+    -------
+    LatticeGreens
+    """
+    if not isinstance(spec, LatticeSpec):
+        raise ValueError(f"spec must be a LatticeSpec, got {type(spec).__name__}")
+    t0 = time.perf_counter()
+    g = spec.grid
+    rails, floor, soil = _labels(spec)
+    sources = list(rails + floor)
+    structural = list(rails + floor)
+    n_y, n_s = len(floor), len(soil)
+    nR = len(structural)
+    J = spec.n_struct_rows - 1
+    Q, M = spec.q_max, spec.m_max
+    m_struct = J + Q
+    rows_i, W_i, nodes_i = _interp_rows(model, spec, sources, structural, progress)
+    interp_set = {int(j): n for n, j in enumerate(rows_i)}
+    direct_rows = np.array([j for j in range(J + 1) if j not in interp_set], int)
+    # rail-source functions kept for the moving frame: every structural receiver from each rail
+    labels = tuple(f"{label_str(r)}<-rail{i + 1}" for r in structural for i in range(2))
+    struct = np.zeros((len(labels), J + 1, m_struct + 1), complex)
+    ksoil = np.array([_soil_window(model, spec, m) for m in range(M + 1)])
+    J_soil = int(min(J, math.floor(ksoil.max() / g.dk))) if n_s else -1
+    strip = np.zeros((n_s, 6, 2, J_soil + 1, M + 1), np.complex64)
+    sep = np.asarray(spec.separations, float)
+    off = np.asarray(spec.offsets, float)
+    kernel_ff = np.zeros((n_y, n_y, M + 1, sep.size), complex)
+    kernel_strip = np.zeros((n_y, n_s, 6, M + 1, off.size), np.complex64)
+    kernel_rails = np.zeros((n_y, 2, M + 1, off.size), complex)
+    poles_all = []
+    n_points = n_refine = 0
+    # interpolated rows on every column they cover
+    wcols = g.domega * np.arange(m_struct + 1)
+    for n, j in enumerate(rows_i):
+        v = np.empty(nodes_i.shape[1:3] + (m_struct + 1,), complex)
+        nodes = chebyshev_nodes(W_i[n:n + 1], QS_NODES)[0]
+        pos = wcols > 0
+        v[..., pos] = barycentric(nodes, nodes_i[n][..., :QS_NODES], np.minimum(wcols[pos], W_i[n]))
+        v[..., ~pos] = nodes_i[n][..., QS_NODES:]
+        struct[:, j] = v[:, :2].reshape(-1, m_struct + 1)
+        # columns beyond W_n are outside the force band of that row: their values are never read
+    kgrid = g.dk * np.arange(J + 1)
+    chunks = [range(c, min(c + COLUMNS_PER_CHUNK, m_struct + 1)) for c in range(0, m_struct + 1, COLUMNS_PER_CHUNK)]
+    for ic, cols in enumerate(chunks):
+        kcols = [m for m in cols if m <= M]
+        buf_st = {m: np.zeros((nR, len(sources), J + 1), complex) for m in kcols}
+        buf_so = {m: np.zeros((n_s, 6, n_y, J_soil + 1), complex) for m in kcols}
+        pts, soil_pts = [], []
+        for m in cols:
+            js = direct_rows[(direct_rows >= max(0, m - Q)) & (direct_rows <= min(J, m + Q))]
+            js_soil = np.arange(0, int(min(J_soil, math.floor(ksoil[m] / g.dk))) + 1) if (m <= M and n_s) else []
+            js = np.setdiff1d(js, js_soil)
+            pts += [(j, m) for j in js if not (j == 0 and m == 0)]
+            soil_pts += [(j, m) for j in js_soil if not (j == 0 and m == 0)]
+        for plist, with_soil in ((pts, False), (soil_pts, True)):
+            if not plist:
+                continue
+            jj = np.array([p[0] for p in plist])
+            mm = np.array([p[1] for p in plist])
+            recs = structural + (list(soil) if with_soil else [])
+            st, so = model.evaluate(g.dk * jj, g.domega * mm, sources, recs, factored=True)
+            n_points += jj.size
+            sel = np.flatnonzero([j not in interp_set for j in jj])
+            struct[:, jj[sel], mm[sel]] = st[:, :2, sel].reshape(-1, sel.size)
+            for i in np.flatnonzero(mm <= M):
+                if jj[i] not in interp_set:
+                    buf_st[mm[i]][:, :, jj[i]] = st[:, :, i]
+            if with_soil:
+                lines, loads = so  # (nQ, 6, 8, P), (8, nS, P)
+                field_ = np.einsum("qclp,lsp->qcsp", lines, loads)  # (nQ, 6, nS, P)
+                strip[:, :, :, jj, mm] = field_[:, :, :2].astype(np.complex64)
+                for i in range(jj.size):
+                    buf_so[mm[i]][..., jj[i]] = field_[:, :, 2:, i]
+        for m in kcols:
+            for n, j in enumerate(rows_i):  # interpolated rows of this column
+                if m == 0:
+                    buf_st[m][:, :, j] = nodes_i[n][..., QS_NODES]
+                else:
+                    nodes = chebyshev_nodes(W_i[n:n + 1], QS_NODES)[0]
+                    buf_st[m][:, :, j] = barycentric(nodes, nodes_i[n][..., :QS_NODES],
+                                                     np.array([m * g.domega]))[..., 0]
+            J_m = int(min(J_soil, math.floor(ksoil[m] / g.dk))) if n_s else -1
+            n_refine += _column_kernels(model, spec, m, kgrid, J_m, buf_st[m], buf_so[m][..., : J_m + 1],
+                                        sources, structural, soil, kernel_ff, kernel_strip, kernel_rails,
+                                        poles_all)
+        if progress and (ic + 1) % max(1, len(chunks) // 10) == 0:
+            progress(f"lattice: columns {cols[-1] + 1}/{m_struct + 1}, {n_points} points, "
+                     f"{time.perf_counter() - t0:.0f} s")
+    meta = {"points": n_points, "refinement_points": n_refine, "interpolated_rows": int(rows_i.size),
+            "direct_rows": int(direct_rows.size), "seconds": time.perf_counter() - t0, "J_soil": J_soil}
+    return LatticeGreens(spec, labels, struct, strip, kernel_ff, kernel_strip, kernel_rails, poles_all, meta)
+
+
+def _clusters(poles, dk):
+    """Group poles whose real parts lie within 6Δk of each other (fitted jointly)."""
+    out, cur = [], []
+    for z in sorted(poles, key=lambda z: z.real):
+        if cur and z.real - cur[-1].real > 6 * dk:
+            out.append(cur)
+            cur = []
+        cur.append(z)
+    if cur:
+        out.append(cur)
+    return [np.array(c) for c in out]
+
+
+def _transform_family(k, F, x, poles, k_extra, F_extra, parity, dk):
+    """Kernels of functions F (n_f, n_k) on grid k with the poles inside the grid subtracted; the residues are
+    fitted per pole cluster on the extra samples plus the grid samples within 2.5Δk of the cluster."""
+    inside = [z for z in poles if 0.5 * dk < z.real < k[-1] - 0.5 * dk]
+    if not inside:
+        return kernel_transform(k, F, x, parity=parity)
+    zs, rs = [], []
+    for cl in _clusters(inside, dk):
+        near_k = np.any(np.abs(k[:, None] - cl.real[None, :]) < 2.5 * dk, axis=1)
+        near_e = np.any(np.abs(k_extra[:, None] - cl.real[None, :]) < 2.5 * dk, axis=1)
+        kl = np.concatenate([k[near_k], k_extra[near_e]])
+        fl = np.concatenate([F[:, near_k], F_extra[:, near_e]], axis=1)
+        zs.append(cl)
+        rs.append(fit_residues(kl, fl, cl, parity=parity))
+    z = np.concatenate(zs)
+    r = np.concatenate(rs, axis=1)
+    return kernel_transform(k, F, x, z, r, parity=parity)
+
+
+def _column_kernels(model, spec, m, kgrid, J_m, st, so, sources, structural, soil,
+                    kernel_ff, kernel_strip, kernel_rails, poles_all) -> int:
+    """Fixed-frame kernels of column m from the floor-source samples ``st`` (nR, nS, J+1) and ``so``
+    (n_s, 6, n_y, J_m+1); returns the number of refinement points evaluated."""
+    g = spec.grid
+    dk, w = g.dk, m * g.domega
+    n_y, n_s = kernel_ff.shape[0], len(soil)
+    ff = st[2:, 2:]                                   # (n_y, n_y, J+1) floor <- floor
+    fr = st[:2, 2:]                                   # (2, n_y, J+1)   rails <- floor
+    even = np.concatenate([ff.reshape(-1, kgrid.size), fr.reshape(-1, kgrid.size)])
+    if w == 0.0:
+        # ω = 0: the static kernels; no pole of interest lies on the real axis (static, damped soil)
+        poles = np.zeros(0, complex)
+    else:
+        scale = np.max(np.abs(even), axis=1, keepdims=True)
+        probe = np.sum(even / np.where(scale > 0, scale, 1.0), axis=0)
+        # the strip responses share these poles (poles of the assembled system at this frequency)
+        poles = near_real_poles(kgrid, probe, dk=dk, parity=1, width=SHARP_POLE_WIDTH)
+    poles_all.append(poles)
+    n_ref = 0
+    k_extra = np.zeros(0)
+    ext_st = np.zeros((len(structural), n_y, 0), complex)
+    ext_so = np.zeros((n_s, 6, n_y, 0), complex)
+    if poles.size:
+        kr = refinement_points(poles, 0.0, kgrid[-1])
+        k_extra = np.unique(kr[np.isfinite(kr)])
+        k_extra = k_extra[k_extra > 0]
+        if k_extra.size:
+            need_soil = bool(n_s) and J_m >= 0 and k_extra.min() <= kgrid[J_m]
+            recs = structural + (list(soil) if need_soil else [])
+            est, eso = model.evaluate(k_extra, np.full(k_extra.size, w), sources[2:], recs, factored=need_soil)
+            n_ref = k_extra.size
+            ext_st = est
+            if need_soil:
+                lines, loads = eso
+                ext_so = np.einsum("qclp,lsp->qcsp", lines, loads)
+    sep = np.asarray(spec.separations, float)
+    off = np.asarray(spec.offsets, float)
+    ne = k_extra.size
+    if ne:
+        # sharpen the poles on the resolved probe (same normalisation as on the grid)
+        ext_probe = np.sum(np.concatenate([ext_st[2:].reshape(n_y * n_y, ne), ext_st[:2].reshape(2 * n_y, ne)])
+                           / np.where(scale > 0, scale, 1.0), axis=0)
+        sharp = []
+        for cl in _clusters(poles, dk):
+            near_k = np.any(np.abs(kgrid[:, None] - cl.real[None, :]) < 2.5 * dk, axis=1)
+            near_e = np.any(np.abs(k_extra[:, None] - cl.real[None, :]) < 2.5 * dk, axis=1)
+            sharp.append(refine_poles(np.concatenate([kgrid[near_k], k_extra[near_e]]),
+                                      np.concatenate([probe[near_k], ext_probe[near_e]]), cl))
+        poles = np.concatenate(sharp)
+        poles_all[-1] = poles
+    ext_even = np.concatenate([ext_st[2:].reshape(n_y * n_y, ne), ext_st[:2].reshape(2 * n_y, ne)])
+    h = _transform_family(kgrid, even, sep, poles, k_extra, ext_even, 1, dk)
+    kernel_ff[:, :, m] = h[: n_y * n_y].reshape(n_y, n_y, sep.size)
+    hr = _transform_family(kgrid, fr.reshape(-1, kgrid.size), off, poles, k_extra,
+                           ext_st[:2].reshape(2 * n_y, ne), 1, dk)
+    kernel_rails[:, :, m] = np.moveaxis(hr.reshape(2, n_y, off.size), 0, 1)
+    if n_s and J_m >= 1:
+        ks = kgrid[: J_m + 1]
+        in_s = k_extra <= ks[-1]
+        for comps, par in (([0, 1, 3, 4], 1), ([2, 5], -1)):
+            Fs = so[:, comps]                          # (n_s, nc, n_y, J_m+1)
+            Fe = ext_so[:, comps][..., in_s] if ext_so.shape[-1] else np.zeros(Fs.shape[:3] + (0,), complex)
+            hs = _transform_family(ks, Fs.reshape(-1, ks.size), off, poles, k_extra[in_s],
+                                   Fe.reshape(Fs.shape[0] * Fs.shape[1] * Fs.shape[2], int(in_s.sum())), par, dk)
+            hs = hs.reshape(n_s, len(comps), n_y, off.size)
+            kernel_strip[:, :, comps, m] = np.moveaxis(hs, 2, 0).astype(np.complex64)
+    return n_ref
