@@ -52,7 +52,9 @@ class _VersionAction(argparse.Action):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``tunnelvib``."""
+    """The argument parser of ``tunnelvib``: one subcommand per registered job (:mod:`optim.registry`)."""
+    from optim.registry import ALIASES, JOBS
+
     p = argparse.ArgumentParser(
         prog="tunnelvib",
         description="2.5D prediction of railway vibration from (double-deck) tunnels.",
@@ -60,87 +62,46 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action=_VersionAction, help="print the package version and exit")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    run = sub.add_parser(
-        "run",
-        help="compute and plot the built-in default case",
-        description="PiP tunnel-soil response of the seed tunnel (seed 003 Table 2) to a unit vertical point "
-        "load at the invert: (k, f) map of the soil mobility at r = 12 m, point mobilities at x = 0, and the "
-        "power balance. Results are cached per frequency chunk in OUT/cache; a rerun resumes.",
-    )
-    run.add_argument("--out", default="tunnelvib_out", metavar="DIR",
-                     help="output directory (default: tunnelvib_out/)")
-    run.add_argument("--quick", action="store_true", help="coarse grids (a few seconds), for tests")
-    run.add_argument("--fresh", action="store_true", help="ignore the cache and recompute everything")
-    run.add_argument("--soil", choices=("hard", "soft"), default="hard",
-                     help="soil of seed 003 Table 1 (default: hard)")
-    pb = sub.add_parser(
-        "passby",
-        help="train pass-by over a seed-003 case on the 2.5D double-deck model (seed Figs. 8-10, 16, 17)",
-        description="Moving-frame Green's functions of the double-deck model, FRA rail profiles, wheel/rail "
-        "forces of the seed's two-car train and the pass-by at x = 0 of rail 1, the floor at y = 3.55 m and the "
-        "soil receiver s10 (r = 12 m, theta = pi/2). Green's functions are cached in OUT/cache.",
-    )
-    pb.add_argument("--case", choices=("H20", "H25", "S20", "S25"), default="H25", help="seed case (default H25)")
-    pb.add_argument("--out", default="tunnelvib_out", metavar="DIR", help="output directory (default: tunnelvib_out/)")
-    pb.add_argument("--quick", action="store_true", help="N = 1024, dt = 1/120 s, 40 Hz band (seconds)")
-    pb.add_argument("--seed", type=int, default=1, help="seed of the rail profiles (default 1)")
-    pb.add_argument("--fresh", action="store_true", help="ignore the cache and recompute everything")
-    sub.add_parser("info", help="print the built-in parameters with units and the conventions",
-                   description="Print the built-in parameters with units and the conventions of docs/design.md §2.")
+    for name, job in JOBS.items():
+        aliases = [a for a, target in ALIASES.items() if target == name]
+        sp = sub.add_parser(name, aliases=aliases, help=job.help, description=job.description)
+        if job.writes_files:
+            sp.add_argument("--out", default="tunnelvib_out", metavar="DIR",
+                            help="output folder, created if needed (default: tunnelvib_out/)")
+            sp.add_argument("--fresh", action="store_true", help="ignore the cache and recompute everything")
+        job.add_arguments(sp)
+        sp.set_defaults(_job=name)
     return p
 
 
-def _cmd_run(args) -> int:
-    from optim.jobs import PointLoadConfig, pip_point_load
-
-    cfg = PointLoadConfig.quick(soil=args.soil) if args.quick else PointLoadConfig(soil=args.soil)
-    res = pip_point_load(cfg, args.out, fresh=args.fresh)
-    print(res.summary)
-    return 0
-
-
-def _cmd_passby(args) -> int:
-    from optim.passby_job import PassbyConfig, seed_passby
-
-    print(seed_passby(PassbyConfig(case=args.case, quick=args.quick, seed=args.seed), args.out, fresh=args.fresh))
-    return 0
-
-
-def _cmd_info(args) -> int:
-    from pip_tunnel.presets import HARD_SOIL, SEED_FASTENER, SEED_RAIL, SEED_TUNNEL, SOFT_SOIL
-
-    print(f"tunnelvib {_version()}: built-in parameters (seed 003 Tables 1, 2, 4, 5)")
-    for name, s in (("hard soil (Table 1)", HARD_SOIL), ("soft soil (Table 1)", SOFT_SOIL)):
-        print(f"  {name}: E = {s.young:.4g} Pa, nu = {s.poisson:g}, rho = {s.density:g} kg/m^3, "
-              f"xi_p = {s.damping_p:g}, xi_s = {s.damping_s:g} (damping ratios, loss factor 2 xi); "
-              f"c_p = {s.p_speed:.1f} m/s, c_s = {s.s_speed:.1f} m/s")
-    t = SEED_TUNNEL
-    print(f"  tunnel lining (Table 2): E = {t.young:.4g} Pa, nu = {t.poisson:g}, rho = {t.density:g} kg/m^3, "
-          f"thickness h = {t.thickness:g} m, inner radius = {t.inner_radius:g} m, mid-surface radius "
-          f"a = {t.mean_radius:g} m (soil attached there), loss factor = {t.loss_factor:g}")
-    r = SEED_RAIL
-    print(f"  rail (Table 4): E = {r.young:.4g} Pa, rho = {r.density:g} kg/m^3, A = {r.area:g} m^2, "
-          f"I = {r.inertia:g} m^4")
-    fa = SEED_FASTENER
-    print(f"  fastener (Table 5): k_f = {fa.stiffness:.4g} N/m^2, c_f = {fa.damping:.4g} N s/m^2 (per m of rail)")
-    print("  default run: unit radial point load (1 N) at the invert (theta0 = -pi/2), soil receivers at r = 12 m, "
-          "theta = 0, pi/4, pi/2; 1-80 Hz; map k in [-3, 3] rad/m")
-    print(_CONVENTIONS)
-    return 0
-
-
-_COMMANDS = {"run": _cmd_run, "passby": _cmd_passby, "info": _cmd_info}
-
-
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``tunnelvib`` console script; returns the exit code (argparse errors exit 2)."""
+    """Entry point of the ``tunnelvib`` console script; returns the exit code.
+
+    0 success; 1 invalid parameters (reported by the library); 2 bad command line or an output folder that
+    cannot be written; 130 interrupted (Ctrl-C: finished chunks stay cached, the same command resumes).
+    """
+    from optim.jobtools import OutputDirError, compile_notice, prepare_out_dir
+    from optim.registry import get_job
+
     parser = build_parser()
     args = parser.parse_args(argv)
+    job = get_job(args._job)
     try:
-        return _COMMANDS[args.command](args)
+        out = prepare_out_dir(args.out) if job.writes_files else None
+        config = job.config_from_args(args)
+        compile_notice(job.kernels, sys.stderr)
+        result = job.run(config, out, fresh=bool(getattr(args, "fresh", False)), log=sys.stderr)
+    except OutputDirError as exc:
+        print(f"tunnelvib {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"\ntunnelvib {args.command}: interrupted; run the same command again to resume", file=sys.stderr)
+        return 130
     except ValueError as exc:  # invalid parameters reported by the library: a message, not a traceback
         print(f"tunnelvib {args.command}: error: {exc}", file=sys.stderr)
         return 1
+    print(result.summary)
+    return 0
 
 
 if __name__ == "__main__":

@@ -24,8 +24,8 @@ from __future__ import annotations
 import json
 import os
 import sys
-import tempfile
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -33,11 +33,14 @@ from typing import Callable
 import numpy as np
 
 from pip_tunnel import checks as chk
+from pip_tunnel.store import CacheWarning, DamagedEntry, read_entry, write_entry
 
-__all__ = ["GAResult", "minimize"]
+__all__ = ["GAResult", "minimize", "CheckpointError"]
 
-#: checkpoint layout version; a file written by another layout is refused on resume
-_CHECKPOINT_VERSION = 1
+#: checkpoint layout version; a file written by another layout is refused on resume (as damaged)
+_CHECKPOINT_VERSION = 2
+#: entry name embedded in every checkpoint file (pip_tunnel.store record)
+_CHECKPOINT_NAME = "ga_checkpoint"
 
 
 @dataclass(frozen=True)
@@ -148,33 +151,27 @@ def _finite_mean(f: np.ndarray) -> float:
 
 
 # --------------------------------------------------------------------------------------------------
-# checkpoints
+# checkpoints (verified store files: pip_tunnel.store.write_entry / read_entry)
 # --------------------------------------------------------------------------------------------------
-def _save_checkpoint(path: Path, state: dict) -> None:
-    """Write ``state`` as an .npz atomically: a temporary file in the same directory, then os.replace."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, **state)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be used: damaged (the message names the file and the reason) or incompatible."""
+
+
+def _save_checkpoint(path: Path, fingerprint: str, state: dict) -> None:
+    """Write ``state`` as a verified .npz atomically (temporary file in the same folder, fsync, os.replace)."""
+    write_entry(path, fingerprint, _CHECKPOINT_NAME, state)
 
 
 def _load_checkpoint(path: Path, fingerprint: str) -> dict:
-    with np.load(path, allow_pickle=False) as z:
-        st = {k: z[k] for k in z.files}
-    if int(st.get("version", -1)) != _CHECKPOINT_VERSION:
-        raise ValueError(f"checkpoint {path} has layout version {st.get('version')}, expected {_CHECKPOINT_VERSION}")
-    if str(st["fingerprint"]) != fingerprint:
-        raise ValueError(
+    """The state of a checkpoint; DamagedEntry if it cannot be trusted, CheckpointError if other settings."""
+    key, name, st = read_entry(path)
+    if name != _CHECKPOINT_NAME or int(st.get("version", -1)) != _CHECKPOINT_VERSION:
+        raise DamagedEntry(path, f"not a GA checkpoint of layout {_CHECKPOINT_VERSION} (entry {name!r}, layout "
+                                 f"{st.get('version')})")
+    if key != fingerprint:
+        raise CheckpointError(
             f"checkpoint {path} was written with other settings (bounds, seed, population, operators or "
-            f"integer_mask); resume needs the same settings.\n  file: {st['fingerprint']}\n  now:  {fingerprint}"
+            f"integer_mask); resume needs the same settings.\n  file: {key}\n  now:  {fingerprint}"
         )
     return st
 
@@ -198,6 +195,41 @@ def _evaluate(objective, runner, X: np.ndarray) -> np.ndarray:
     return f
 
 
+@dataclass(frozen=True)
+class _Settings:
+    """Validated settings of one run (what the checkpoint fingerprint covers, plus the run's plumbing)."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    mask: np.ndarray
+    ilo: np.ndarray
+    ihi: np.ndarray
+    seed: int
+    population: int
+    generations: int
+    crossover_rate: float
+    mutation_rate: float
+    elitism: int
+    tournament: int
+    eta_crossover: float
+    eta_mutation: float
+    fingerprint: str
+
+
+@dataclass
+class _State:
+    """The evolving state: the generation reached, its population and fitness, the generator and the record."""
+
+    gen: int
+    X: np.ndarray
+    f: np.ndarray
+    rng: np.random.Generator
+    history: np.ndarray
+    n_eval: int
+    best_x: np.ndarray
+    best_f: float
+
+
 def minimize(
     objective: Callable[[np.ndarray], np.ndarray],
     bounds,
@@ -216,6 +248,7 @@ def minimize(
     integer_mask=None,
     eta_crossover: float = 15.0,
     eta_mutation: float = 20.0,
+    on_damaged: str = "stop",
 ) -> GAResult:
     """Minimise a vectorised objective over a box with a real-coded GA.
 
@@ -254,7 +287,12 @@ def minimize(
         Continue from ``checkpoint`` if that file exists (it must have been written with the same
         bounds, seed, population and operator settings; ``generations`` may be larger, to extend a run).
         If the file does not exist the run starts from scratch, so the same command can be re-issued
-        after a crash. The resumed run gives the same result as an uninterrupted one.
+        after a crash. The resumed run gives the same result as an uninterrupted one. ``resume=False``
+        starts afresh and overwrites the checkpoint (the CLI's ``--fresh``).
+    on_damaged : {"stop", "restart"}
+        What to do when ``resume`` finds a damaged checkpoint (unreadable, truncated, or its content not
+        matching its sha256, :func:`pip_tunnel.store.read_entry`): ``"stop"`` raises
+        :class:`CheckpointError` naming the file and the reason; ``"restart"`` warns and starts afresh.
     integer_mask : array_like(bool, shape (n_var,)) or None
         Variables rounded to integers (e.g. an index on a grid of positions); their bounds must contain
         at least one integer.
@@ -270,9 +308,32 @@ def minimize(
     ------
     ValueError
         On invalid arguments (the message names the argument) or an objective returning NaN or a wrong
-        shape.
+        shape; :class:`CheckpointError` (a ValueError) for a damaged checkpoint with ``on_damaged="stop"``.
     """
-    # ---- validation --------------------------------------------------------------------------------
+    s = _validate(objective, bounds, seed, population, generations, crossover_rate, mutation_rate, elitism,
+                  tournament, eta_crossover, eta_mutation, integer_mask)
+    ckpt = _checkpoint_path(checkpoint, resume)
+    chk.one_of("on_damaged", on_damaged, ("stop", "restart"))
+    if runner is not None and not callable(runner):
+        raise ValueError(f"runner must be None or callable, got {type(runner).__name__}")
+    if not (progress is None or progress is True or progress is False or callable(progress)):
+        raise ValueError(f"progress must be None, True or a callable, got {progress!r}")
+    t0 = time.perf_counter()
+    st = _resumed_state(s, ckpt, on_damaged) if resume else None
+    if st is None:
+        st = _initial_state(s, objective, runner)
+        _after_generation(ckpt, progress, s, st, t0)
+    while st.gen < s.generations:
+        _one_generation(s, st, objective, runner)
+        _after_generation(ckpt, progress, s, st, t0)
+    order = np.argsort(st.f, kind="stable")
+    return GAResult(x=st.best_x, f=st.best_f, history=st.history, n_evaluations=st.n_eval,
+                    population=st.X[order], fitness=st.f[order])
+
+
+def _validate(objective, bounds, seed, population, generations, crossover_rate, mutation_rate, elitism,
+              tournament, eta_crossover, eta_mutation, integer_mask) -> _Settings:
+    """Check every setting (messages name the argument) and fix the checkpoint fingerprint."""
     if not callable(objective):
         raise ValueError(f"objective must be callable, got {type(objective).__name__}")
     b = chk.finite_array("bounds", bounds)
@@ -294,10 +355,6 @@ def minimize(
     tournament = chk.integer("tournament", tournament, 1, None)
     eta_crossover = chk.positive("eta_crossover", eta_crossover)
     eta_mutation = chk.positive("eta_mutation", eta_mutation)
-    if runner is not None and not callable(runner):
-        raise ValueError(f"runner must be None or callable, got {type(runner).__name__}")
-    if not (progress is None or progress is True or progress is False or callable(progress)):
-        raise ValueError(f"progress must be None, True or a callable, got {progress!r}")
     if integer_mask is None:
         mask = np.zeros(n_var, dtype=bool)
     else:
@@ -308,10 +365,6 @@ def minimize(
     if np.any(mask & (ilo > ihi)):
         i = int(np.flatnonzero(mask & (ilo > ihi))[0])
         raise ValueError(f"integer_mask[{i}] is set but bounds row {i} [{lo[i]}, {hi[i]}] holds no integer")
-    if resume and checkpoint is None:
-        raise ValueError("resume=True needs a checkpoint path")
-    ckpt = Path(checkpoint) if checkpoint is not None else None
-
     fingerprint = json.dumps(
         dict(
             bounds=b.tolist(), seed=seed, population=population, crossover_rate=crossover_rate,
@@ -320,82 +373,107 @@ def minimize(
         ),
         sort_keys=True,
     )
+    return _Settings(lo, hi, mask, ilo, ihi, seed, population, generations, crossover_rate, mutation_rate, elitism,
+                     tournament, eta_crossover, eta_mutation, fingerprint)
 
-    # ---- initial state (fresh or from the checkpoint) ------------------------------------------------
-    t0 = time.perf_counter()
-    history = np.full((generations + 1, 2), np.nan)
-    if resume and ckpt is not None and ckpt.exists():
-        st = _load_checkpoint(ckpt, fingerprint)
-        gen = int(st["generation"])
-        if gen > generations:
-            raise ValueError(f"checkpoint {ckpt} is at generation {gen}, beyond generations={generations}")
-        rng = np.random.default_rng()
-        rng.bit_generator.state = json.loads(str(st["rng_state"]))
-        X, f = st["population"].copy(), st["fitness"].copy()
-        history[: gen + 1] = st["history"][: gen + 1]
-        n_eval = int(st["n_evaluations"])
-        best_x, best_f = st["best_x"].copy(), float(st["best_f"])
-    else:
-        rng = np.random.default_rng(seed)
-        X = _round_integers(lo + rng.random((population, n_var)) * (hi - lo), mask, ilo, ihi)
-        f = _evaluate(objective, runner, X)
-        n_eval = population
-        gen = 0
-        history[0] = f.min(), _finite_mean(f)
-        i = int(np.argmin(f))
-        best_x, best_f = X[i].copy(), float(f[i])
-        _after_generation(ckpt, progress, fingerprint, gen, X, f, rng, history, n_eval, best_x, best_f, t0)
 
-    # ---- generations ----------------------------------------------------------------------------------
-    n_off = population - elitism
+def _checkpoint_path(checkpoint, resume: bool) -> Path | None:
+    if checkpoint is None:
+        if resume:
+            raise ValueError("resume=True needs a checkpoint path")
+        return None
+    if not isinstance(checkpoint, (str, os.PathLike)) or str(checkpoint).strip() == "":
+        raise ValueError(f"checkpoint must be a file path (e.g. 'ga.npz') or None, got {checkpoint!r}")
+    ckpt = Path(checkpoint)
+    if ckpt.is_dir():
+        raise ValueError(f"checkpoint must be a file path, but {str(ckpt)!r} is a folder")
+    return ckpt
+
+
+def _initial_state(s: _Settings, objective, runner) -> _State:
+    """Generation 0: the seeded generator and a uniform random population, evaluated."""
+    rng = np.random.default_rng(s.seed)
+    n_var = s.lo.size
+    X = _round_integers(s.lo + rng.random((s.population, n_var)) * (s.hi - s.lo), s.mask, s.ilo, s.ihi)
+    f = _evaluate(objective, runner, X)
+    history = np.full((s.generations + 1, 2), np.nan)
+    history[0] = f.min(), _finite_mean(f)
+    i = int(np.argmin(f))
+    return _State(0, X, f, rng, history, s.population, X[i].copy(), float(f[i]))
+
+
+def _resumed_state(s: _Settings, ckpt: Path, on_damaged: str) -> _State | None:
+    """The state stored in ``ckpt`` (None if there is none yet, or it is damaged and ``on_damaged='restart'``)."""
+    if not ckpt.exists():
+        return None
+    try:
+        st = _load_checkpoint(ckpt, s.fingerprint)
+    except DamagedEntry as exc:
+        if on_damaged == "stop":
+            raise CheckpointError(
+                f"checkpoint {ckpt} is damaged ({exc.reason}); start afresh with resume=False (tunnelvib: --fresh) "
+                "or on_damaged='restart', or restore the file"
+            ) from None
+        warnings.warn(f"checkpoint {ckpt} is damaged ({exc.reason}); starting afresh", CacheWarning, stacklevel=3)
+        return None
+    gen = int(st["generation"])
+    if gen > s.generations:
+        raise ValueError(f"checkpoint {ckpt} is at generation {gen}, beyond generations={s.generations}")
+    rng = np.random.default_rng()
+    rng.bit_generator.state = json.loads(str(st["rng_state"]))
+    history = np.full((s.generations + 1, 2), np.nan)
+    history[: gen + 1] = st["history"][: gen + 1]
+    return _State(gen, st["population"].copy(), st["fitness"].copy(), rng, history, int(st["n_evaluations"]),
+                  st["best_x"].copy(), float(st["best_f"]))
+
+
+def _one_generation(s: _Settings, st: _State, objective, runner) -> None:
+    """Advance ``st`` by one generation: elites, tournament, SBX, mutation, rounding, evaluation (in place)."""
+    n_off = s.population - s.elitism
     n_pair = (n_off + 1) // 2
-    while gen < generations:
-        order = np.argsort(f, kind="stable")
-        elite_X, elite_f = X[order[:elitism]], f[order[:elitism]]
-        parents = _tournament(rng, f, 2 * n_pair, tournament)
-        c1, c2 = _sbx(rng, X[parents[:n_pair]], X[parents[n_pair:]], lo, hi, crossover_rate, eta_crossover)
-        children = np.concatenate([c1, c2])[:n_off]
-        children = _polynomial_mutation(rng, children, lo, hi, mutation_rate, eta_mutation)
-        children = _round_integers(children, mask, ilo, ihi)
-        fc = _evaluate(objective, runner, children)
-        n_eval += n_off
-        X = np.concatenate([elite_X, children])
-        f = np.concatenate([elite_f, fc])
-        gen += 1
-        history[gen] = f.min(), _finite_mean(f)
-        i = int(np.argmin(f))
-        if f[i] < best_f:
-            best_x, best_f = X[i].copy(), float(f[i])
-        _after_generation(ckpt, progress, fingerprint, gen, X, f, rng, history, n_eval, best_x, best_f, t0)
-
-    order = np.argsort(f, kind="stable")
-    return GAResult(
-        x=best_x, f=best_f, history=history, n_evaluations=n_eval, population=X[order], fitness=f[order]
-    )
+    order = np.argsort(st.f, kind="stable")
+    elite_X, elite_f = st.X[order[: s.elitism]], st.f[order[: s.elitism]]
+    parents = _tournament(st.rng, st.f, 2 * n_pair, s.tournament)
+    c1, c2 = _sbx(st.rng, st.X[parents[:n_pair]], st.X[parents[n_pair:]], s.lo, s.hi, s.crossover_rate,
+                  s.eta_crossover)
+    children = np.concatenate([c1, c2])[:n_off]
+    children = _polynomial_mutation(st.rng, children, s.lo, s.hi, s.mutation_rate, s.eta_mutation)
+    children = _round_integers(children, s.mask, s.ilo, s.ihi)
+    fc = _evaluate(objective, runner, children)
+    st.n_eval += n_off
+    st.X = np.concatenate([elite_X, children])
+    st.f = np.concatenate([elite_f, fc])
+    st.gen += 1
+    st.history[st.gen] = st.f.min(), _finite_mean(st.f)
+    i = int(np.argmin(st.f))
+    if st.f[i] < st.best_f:
+        st.best_x, st.best_f = st.X[i].copy(), float(st.f[i])
 
 
-def _after_generation(ckpt, progress, fingerprint, gen, X, f, rng, history, n_eval, best_x, best_f, t0) -> None:
+def _after_generation(ckpt, progress, s: _Settings, st: _State, t0: float) -> None:
+    """Checkpoint (when a path is given) and report the generation just completed."""
     if ckpt is not None:
         _save_checkpoint(
             ckpt,
+            s.fingerprint,
             dict(
                 version=np.array(_CHECKPOINT_VERSION),
-                fingerprint=np.array(fingerprint),
-                generation=np.array(gen),
-                population=X,
-                fitness=f,
-                rng_state=np.array(json.dumps(rng.bit_generator.state)),
-                history=history[: gen + 1],
-                n_evaluations=np.array(n_eval),
-                best_x=best_x,
-                best_f=np.array(best_f),
+                fingerprint=np.array(s.fingerprint),
+                generation=np.array(st.gen),
+                population=st.X,
+                fitness=st.f,
+                rng_state=np.array(json.dumps(st.rng.bit_generator.state)),
+                history=st.history[: st.gen + 1],
+                n_evaluations=np.array(st.n_eval),
+                best_x=st.best_x,
+                best_f=np.array(st.best_f),
             ),
         )
     if progress is True:
         print(
-            f"gen {gen:4d}  best {history[gen, 0]:.6g}  mean {history[gen, 1]:.6g}  "
-            f"evals {n_eval}  elapsed {time.perf_counter() - t0:.1f} s",
+            f"gen {st.gen:4d}  best {st.history[st.gen, 0]:.6g}  mean {st.history[st.gen, 1]:.6g}  "
+            f"evals {st.n_eval}  elapsed {time.perf_counter() - t0:.1f} s",
             file=sys.stderr,
         )
     elif callable(progress):
-        progress(gen, best_x.copy(), best_f)
+        progress(st.gen, st.best_x.copy(), st.best_f)

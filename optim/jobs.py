@@ -1,38 +1,42 @@
 """Jobs run by the ``tunnelvib`` command line: orchestration, caching and progress, no numerics.
 
 A job is a function ``job(config, out_dir, *, fresh=False, log=None) -> JobResult``: ``config`` is a frozen
-dataclass of the job's parameters (SI units, validated), ``out_dir`` the directory that receives the
-figures, the ``.npz`` results (no pickle) and a ``cache/`` subdirectory of per-chunk partial results. A rerun
-with the same config loads the finished chunks from the cache (a crash loses at most one chunk);
-``fresh=True`` recomputes everything. Progress goes to ``log`` (stderr by default). Later stages (train,
-absorbers, GA) register their jobs in :data:`JOBS`.
+dataclass of the job's parameters (values, SI units, validated), ``out_dir`` the directory that receives the
+figures, the ``.npz`` results (no pickle), ``summary.txt`` and a ``cache/`` subdirectory of per-chunk partial
+results (:class:`pip_tunnel.store.Store`). A rerun with the same config loads the finished chunks from the
+cache (a crash or a kill loses at most the chunk being computed); ``fresh=True`` clears the job's entries and
+recomputes everything. Progress goes to ``log`` (stderr by default). Jobs are registered for the CLI in
+:mod:`optim.registry` (:data:`JOBS`).
 
-Current main job, :func:`pip_point_load` (``tunnelvib run``): the seed tunnel (seed 003 Table 2) in a full
-space of hard or soft soil (Table 1) under a unit radial (vertical) harmonic point load at the invert.
+This module: :func:`pip_point_load` (``tunnelvib pip``, alias ``tunnelvib run``): the seed tunnel (seed 003
+Table 2) in a full space of hard or soft soil (Table 1) under a unit radial (vertical) harmonic point load at
+the invert.
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import math
-import os
-import sys
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Callable, TextIO
 
 import numpy as np
 
 from pip_tunnel import checks as chk
+from pip_tunnel.materials import Soil, Tunnel
+from pip_tunnel.store import Store, fingerprint
+
+from .jobtools import Progress, prepare_out_dir, save_figure, save_npz, write_text
+from .registry import JOBS, JobResult
 
 __all__ = ["PointLoadConfig", "JobResult", "pip_point_load", "JOBS"]
 
-#: bump when the content of a cached chunk changes meaning (old caches are then ignored)
-_CACHE_FORMAT = 2
-#: pip_tunnel modules whose source enters the cache key of the point-load job
-_NUMERICS_MODULES = ("_point_load", "pip", "_pip_kernel", "cavity", "shell", "bessel", "materials", "presets",
-                     "config", "_linalg")
+#: bump when the content of a cached chunk changes meaning (old caches are then ignored). The cache key no
+#: longer hashes the source files of the numerics: pip_tunnel.config.NUMERICS_VERSION (bumped with every change
+#: of computed numbers) and every tolerance enter the key through pip_tunnel.store.fingerprint instead.
+_CACHE_FORMAT = 3
+_SOIL_PRESETS = ("hard", "soft")
 
 
 @dataclass(frozen=True)
@@ -41,8 +45,11 @@ class PointLoadConfig:
 
     Parameters
     ----------
-    soil : str
-        ``"hard"`` or ``"soft"``: seed 003 Table 1 (``pip_tunnel.presets.HARD_SOIL`` / ``SOFT_SOIL``).
+    soil : Soil or {"hard", "soft"}
+        The soil; a name is replaced by its value, seed 003 Table 1 (``pip_tunnel.presets.HARD_SOIL`` /
+        ``SOFT_SOIL``).
+    tunnel : Tunnel
+        The lining (default: seed 003 Table 2, ``pip_tunnel.presets.SEED_TUNNEL``).
     soil_damping : tuple(float, float) or None
         Override of the soil damping ratios (ξ_p, ξ_s) [-], each in [0, 0.5); None keeps Table 1. Used by the
         energy-balance checks (lightly damped soil).
@@ -72,7 +79,8 @@ class PointLoadConfig:
         Frequencies per cached chunk, in [1, 2000].
     """
 
-    soil: str = "hard"
+    soil: Soil | str = "hard"
+    tunnel: Tunnel | None = None
     soil_damping: tuple | None = None
     receiver_radius: float = 12.0
     receiver_angles: tuple = (0.0, math.pi / 4, math.pi / 2)
@@ -89,7 +97,17 @@ class PointLoadConfig:
     chunk_size: int = 10
 
     def __post_init__(self):
-        chk.one_of("PointLoadConfig.soil", self.soil, ("hard", "soft"))
+        from pip_tunnel.presets import HARD_SOIL, SEED_TUNNEL, SOFT_SOIL
+
+        if isinstance(self.soil, str):
+            chk.one_of("PointLoadConfig.soil", self.soil, _SOIL_PRESETS)
+            object.__setattr__(self, "soil", HARD_SOIL if self.soil == "hard" else SOFT_SOIL)
+        if not isinstance(self.soil, Soil):
+            raise ValueError(f"PointLoadConfig.soil must be a Soil or one of {_SOIL_PRESETS}, got {self.soil!r}")
+        if self.tunnel is None:
+            object.__setattr__(self, "tunnel", SEED_TUNNEL)
+        if not isinstance(self.tunnel, Tunnel):
+            raise ValueError(f"PointLoadConfig.tunnel must be a Tunnel, got {type(self.tunnel).__name__}")
         if self.soil_damping is not None:
             d = tuple(self.soil_damping)
             if len(d) != 2:
@@ -115,7 +133,7 @@ class PointLoadConfig:
                            chk.in_range("PointLoadConfig.quad_rtol", self.quad_rtol, 1e-12, 0.1))
         for name in ("map_k_max", "shell_k_max"):
             object.__setattr__(self, name, chk.positive(f"PointLoadConfig.{name}", getattr(self, name), "rad/m"))
-        a = self._tunnel().mean_radius
+        a = self.tunnel.mean_radius
         if not self.receiver_radius > a * 1.05:
             raise ValueError(
                 f"PointLoadConfig.receiver_radius must be > 1.05 a = {1.05 * a:.4g} m (in the soil, away from the "
@@ -134,24 +152,26 @@ class PointLoadConfig:
         """A copy with some fields changed."""
         return replace(self, **changes)
 
-    @staticmethod
-    def _tunnel():
-        from pip_tunnel.presets import SEED_TUNNEL
-
-        return SEED_TUNNEL
-
-    def soil_model(self):
-        """The :class:`pip_tunnel.materials.Soil` of this config (Table 1, damping possibly overridden)."""
+    @property
+    def soil_name(self) -> str:
+        """How the soil reads in titles: "hard soil", "soft soil" (seed 003 Table 1) or "soil c_s = ... m/s"."""
         from pip_tunnel.presets import HARD_SOIL, SOFT_SOIL
 
-        s = HARD_SOIL if self.soil == "hard" else SOFT_SOIL
+        for name, s in (("hard", HARD_SOIL), ("soft", SOFT_SOIL)):
+            if self.soil == s:
+                return f"{name} soil"
+        return f"soil c_s = {self.soil.s_speed:.4g} m/s"
+
+    def soil_model(self) -> Soil:
+        """The :class:`pip_tunnel.materials.Soil` of this config (damping possibly overridden)."""
+        s = self.soil
         return s if self.soil_damping is None else s.with_damping(*self.soil_damping)
 
     def model(self):
         """The :class:`pip_tunnel.pip.PipTunnel` of this config."""
         from pip_tunnel.pip import PipTunnel
 
-        return PipTunnel(self.soil_model(), self._tunnel())
+        return PipTunnel(self.soil_model(), self.tunnel)
 
     @property
     def frequencies(self) -> np.ndarray:
@@ -164,82 +184,31 @@ class PointLoadConfig:
         return np.linspace(-self.map_k_max, self.map_k_max, self.n_k_map)
 
     def key(self) -> str:
-        """Hash of every field, the cache format, the package version and the source of the numerics.
-
-        Names the cache directory, so a cache is reused only by the same parameters and the same numerics
-        (editing any module of :data:`_NUMERICS_MODULES` invalidates it).
-        """
-        from importlib.metadata import PackageNotFoundError, version
-
-        import pip_tunnel
-
-        try:
-            ver = version("tunnelvib")
-        except PackageNotFoundError:
-            ver = "unknown"
-        h = hashlib.sha1(json.dumps([asdict(self), _CACHE_FORMAT, ver], sort_keys=True, default=str).encode())
-        root = Path(pip_tunnel.__file__).parent
-        for name in _NUMERICS_MODULES:
-            src = root / f"{name}.py"
-            h.update(name.encode())
-            h.update(src.read_bytes() if src.exists() else b"")
-        return h.hexdigest()[:16]
+        """Cache key: the model and every field by value, the cache format, the package version and the
+        numerics (:func:`pip_tunnel.store.fingerprint`: ``NUMERICS_VERSION`` and every tolerance)."""
+        return fingerprint("pip_point_load", _CACHE_FORMAT, self.model(), self)
 
 
-@dataclass
-class JobResult:
-    """What a job returns: where its files are, its arrays, the summary text and the cache statistics."""
+def _cached_chunks(store: Store, key: str, n_chunks: int, compute: Callable[[int], dict], fresh: bool,
+                   progress: Progress, label: Callable[[int], str]) -> tuple[list, int, int]:
+    """Load or compute each chunk (entries ``chunk_0000`` ... of ``key``); returns (chunks, n_computed, n_cached).
 
-    out_dir: Path
-    files: list
-    arrays: dict
-    summary: str
-    chunks_computed: int
-    chunks_cached: int
-    extra: dict = field(default_factory=dict)
-
-
-class _Progress:
-    """Progress lines on a stream with elapsed wall time."""
-
-    def __init__(self, log: TextIO | None):
-        self.log = sys.stderr if log is None else log
-        self.t0 = time.perf_counter()
-
-    def __call__(self, msg: str) -> None:
-        print(f"[tunnelvib {time.perf_counter() - self.t0:7.1f} s] {msg}", file=self.log, flush=True)
-
-
-def _save_npz(path: Path, arrays: dict) -> None:
-    """Write an .npz atomically (a crash mid-write never leaves a truncated cache file)."""
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as fh:
-        np.savez(fh, **arrays)
-    os.replace(tmp, path)
-
-
-def _cached_chunks(cache: Path, n_chunks: int, compute: Callable[[int], dict], fresh: bool,
-                   progress: _Progress, label: Callable[[int], str]) -> tuple[list, int, int]:
-    """Load or compute each chunk; returns (chunks, n_computed, n_cached)."""
-    cache.mkdir(parents=True, exist_ok=True)
+    A damaged chunk file is reported (``CacheWarning`` naming it), deleted and recomputed (the Store verifies
+    each file's key, name and content hash).
+    """
+    if fresh:
+        store.clear(key)
     out, n_new, n_old = [], 0, 0
     for i in range(n_chunks):
-        path = cache / f"chunk_{i:04d}.npz"
-        if path.exists() and not fresh:
-            try:
-                with np.load(path, allow_pickle=False) as z:
-                    out.append({k: z[k] for k in z.files})
-                n_old += 1
-                progress(f"chunk {i + 1}/{n_chunks} ({label(i)}): loaded from cache")
-                continue
-            except (OSError, ValueError) as exc:  # a damaged file is recomputed, not trusted
-                progress(f"chunk {i + 1}/{n_chunks}: unreadable cache file ({exc}); recomputing")
         t = time.perf_counter()
-        data = compute(i)
-        _save_npz(path, data)
+        data, cached = store.get_or_compute(key, f"chunk_{i:04d}", lambda i=i: compute(i))
         out.append(data)
-        n_new += 1
-        progress(f"chunk {i + 1}/{n_chunks} ({label(i)}): computed in {time.perf_counter() - t:.1f} s")
+        if cached:
+            n_old += 1
+            progress(f"chunk {i + 1}/{n_chunks} ({label(i)}): loaded from cache")
+        else:
+            n_new += 1
+            progress(f"chunk {i + 1}/{n_chunks} ({label(i)}): computed in {time.perf_counter() - t:.1f} s")
     return out, n_new, n_old
 
 
@@ -302,18 +271,19 @@ def _db(x, ref: float, power: bool = False) -> np.ndarray:
 
 
 def pip_point_load(cfg: PointLoadConfig, out_dir, *, fresh: bool = False, log: TextIO | None = None) -> JobResult:
-    """The ``tunnelvib run`` job: PiP tunnel-soil response to a unit radial point load at the invert.
+    """The ``tunnelvib pip`` job (alias ``tunnelvib run``): PiP tunnel-soil response to a unit radial point load
+    at the invert.
 
     Computes (1) the 2.5D soil radial mobility |iω ū_r(k, f)| at (r, θ = π/2) as a (k, f) map (cf. seed 003
     Fig. 15 without the floor); (2) the x = 0 point-load mobility at the drive point (shell) and at the soil
     receivers; (3) the power radiated through the circle r and the input power, with their ratio.
-    Writes ``pip_point_load.npz`` and three PNG figures to ``out_dir``.
+    Writes ``pip_point_load.npz``, three PNG figures and ``summary.txt`` to ``out_dir``.
 
     Parameters
     ----------
     cfg : PointLoadConfig
-    out_dir : path-like  output directory (created)
-    fresh : bool  ignore and overwrite the chunk cache
+    out_dir : path-like  output directory (created; ``OutputDirError`` if it cannot be written)
+    fresh : bool  delete this config's cached chunks and recompute them
     log : text stream for progress, default stderr
 
     Returns
@@ -326,14 +296,14 @@ def pip_point_load(cfg: PointLoadConfig, out_dir, *, fresh: bool = False, log: T
     """
     if not isinstance(cfg, PointLoadConfig):
         raise ValueError(f"pip_point_load cfg must be a PointLoadConfig, got {type(cfg).__name__}")
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    progress = _Progress(log)
+    out = prepare_out_dir(out_dir)
+    progress = Progress(log)
     model = cfg.model()
     f = cfg.frequencies
     bounds = list(range(0, f.size, cfg.chunk_size))
-    cache = out / "cache" / f"pip_point_load_{cfg.key()}"
-    progress(f"PiP point load, {cfg.soil} soil: {f.size} frequencies in {len(bounds)} chunks; cache {cache}")
+    store, key = Store(out / "cache" / "pip_point_load"), cfg.key()
+    cache = store.root / key
+    progress(f"PiP point load, {cfg.soil_name}: {f.size} frequencies in {len(bounds)} chunks; cache {cache}")
 
     def compute(i):
         return _point_load_chunk(cfg, model, f[bounds[i]:bounds[i] + cfg.chunk_size])
@@ -342,7 +312,7 @@ def pip_point_load(cfg: PointLoadConfig, out_dir, *, fresh: bool = False, log: T
         ff = f[bounds[i]:bounds[i] + cfg.chunk_size]
         return f"f = {ff[0]:.4g}-{ff[-1]:.4g} Hz"
 
-    chunks, n_new, n_old = _cached_chunks(cache, len(bounds), compute, fresh, progress, label)
+    chunks, n_new, n_old = _cached_chunks(store, key, len(bounds), compute, fresh, progress, label)
     cat = {k: np.concatenate([c[k] for c in chunks]) for k in chunks[0]}
     omega = 2.0 * np.pi * cat["frequency_hz"]
     iw = 1j * omega
@@ -382,43 +352,47 @@ def pip_point_load(cfg: PointLoadConfig, out_dir, *, fresh: bool = False, log: T
         "fields ~ exp(i(omega t - k x)); hysteretic damping with sgn(omega); cylindrical components (r, theta, x),"
         " u_r outward (at the invert outward = downward); theta from the horizontal; unit load amplitude 1 N"
     )
-    npz = out / "pip_point_load.npz"
-    _save_npz(npz, arrays)
-    files = [npz] + _point_load_figures(cfg, arrays, out)
+    npz = save_npz(out / "pip_point_load.npz", arrays)
+    with progress.stage("figures"):
+        files = [npz] + _point_load_figures(cfg, arrays, out)
+    files.append(out / "summary.txt")
     summary = _point_load_summary(cfg, arrays, files, n_new, n_old, cache)
+    write_text(out / "summary.txt", summary + "\n")
     progress(f"done: {n_new} chunks computed, {n_old} from cache")
     return JobResult(out, files, arrays, summary, n_new, n_old)
 
 
 def _point_load_figures(cfg: PointLoadConfig, a: dict, out: Path) -> list:
     from pip_tunnel import plots  # figures without pyplot: no GUI backend is ever touched
+    from pip_tunnel.greens import label_text
 
-    deg = [f"{np.degrees(t):.0f}°" for t in cfg.receiver_angles]
     r = cfg.receiver_radius
     figs = {
         "pip_map_k_f.png": plots.plot_wavenumber_map(
             a["k_map"], a["frequency_hz"], a["mobility_map_db"],
-            title=f"Soil radial mobility at r = {r:g} m, θ = 90° ({cfg.soil} soil, unit load at the invert)",
+            title=f"Soil radial mobility, {label_text(('soil', r, math.pi / 2))} ({cfg.soil_name}, unit load "
+                  "at the invert)",
             clabel="|iω ū_r| [dB re 1 m² N⁻¹ s⁻¹]",
             speeds={"c_p": cfg.soil_model().p_speed, "c_s": cfg.soil_model().s_speed}),
         "pip_mobility_x0.png": plots.plot_mobility(
             a["frequency_hz"],
             {"shell, load point (invert)": a["mobility_shell_db"],
-             **{f"soil r = {r:g} m, θ = {d}": a["mobility_receivers_db"][:, j] for j, d in enumerate(deg)}},
-            title=f"Point mobility at x = 0, radial component ({cfg.soil} soil)"),
+             **{label_text(("soil", r, t)): a["mobility_receivers_db"][:, j]
+                for j, t in enumerate(cfg.receiver_angles)}},
+            title=f"Point mobility at x = 0, radial component ({cfg.soil_name})"),
         "pip_power.png": plots.plot_power_balance(
             a["frequency_hz"], a["power_input"], a["power_radiated"],
-            title=f"Input power and power through r = {r:g} m ({cfg.soil} soil, 1 N load)"),
+            title=f"Input power and power through r = {r:g} m ({cfg.soil_name}, 1 N load)"),
     }
     paths = []
     for name, fig in figs.items():
-        p = out / name
-        fig.savefig(p, dpi=120)
-        paths.append(p)
+        paths.append(save_figure(fig, out / name, dpi=120))
     return paths
 
 
 def _point_load_summary(cfg, a, files, n_new, n_old, cache) -> str:
+    from pip_tunnel.presets import SEED_TUNNEL
+
     f = a["frequency_hz"]
     ratio = a["power_ratio"]
     soil = cfg.soil_model()
@@ -428,9 +402,10 @@ def _point_load_summary(cfg, a, files, n_new, n_old, cache) -> str:
 
     j = np.argmin(np.abs(f - 40.0))
     lines = [
-        "tunnelvib run: PiP tunnel-soil response to a unit radial (vertical) point load at the invert",
-        f"  tunnel: seed 003 Table 2 (thin Flügge shell, soil attached at a = {cfg._tunnel().mean_radius:g} m)",
-        f"  soil:   {cfg.soil} (Table 1): c_p = {soil.p_speed:.1f} m/s, c_s = {soil.s_speed:.1f} m/s, "
+        "tunnelvib pip: PiP tunnel-soil response to a unit radial (vertical) point load at the invert",
+        f"  tunnel: {'seed 003 Table 2' if cfg.tunnel == SEED_TUNNEL else 'lining'} (thin Flügge shell, soil "
+        f"attached at a = {cfg.tunnel.mean_radius:g} m)",
+        f"  soil:   {cfg.soil_name}: c_p = {soil.p_speed:.1f} m/s, c_s = {soil.s_speed:.1f} m/s, "
         f"xi_p = {soil.damping_p:g}, xi_s = {soil.damping_s:g}",
         f"  frequencies: {f.size} from {f[0]:g} to {f[-1]:g} Hz; map k in [-{cfg.map_k_max:g}, {cfg.map_k_max:g}] "
         f"rad/m ({cfg.n_k_map} points); ring modes in the soil {int(a['n_soil_modes'].min())}-"
@@ -454,7 +429,3 @@ def _point_load_summary(cfg, a, files, n_new, n_old, cache) -> str:
         "  files: " + ", ".join(str(p) for p in files),
     ]
     return "\n".join(lines)
-
-
-#: registry of the CLI's jobs: name -> (config class, job function)
-JOBS = {"pip_point_load": (PointLoadConfig, pip_point_load)}

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,6 +29,35 @@ def label_str(label) -> str:
     if kind == "soil":
         return f"soil:r={float(label[1]):.12g},theta={float(label[2]):.12g}"
     raise ValueError(f"unknown label {label!r}")
+
+
+def _num(x: float, digits: int) -> str:
+    """``x`` rounded to ``digits`` decimals without trailing zeros: 12 -> '12', 3.55 -> '3.55', 90.0 -> '90'."""
+    s = f"{x:.{digits}f}".rstrip("0").rstrip(".")
+    return "0" if s in ("-0", "") else s
+
+
+def label_text(label) -> str:
+    """A source or receiver label as people read it, for plot titles, legends and summaries.
+
+    ``"rail1"`` -> ``"rail 1"``; ``("floor", 3.55)`` -> ``"floor, y = 3.55 m"``; ``("soil", 12, π/2)`` ->
+    ``"soil, r = 12 m, θ = 90°"`` (θ from the horizontal, to 0.1°; lengths to 1 mm). Accepts the canonical text
+    of :func:`label_str` too.
+    """
+    s = label_str(label)
+    if s.startswith("rail") and s[4:].isdigit():
+        return f"rail {s[4:]}"
+    kind, _, rest = s.partition(":")
+    try:
+        values = dict(part.split("=", 1) for part in rest.split(",")) if rest else {}
+        if kind == "floor" and set(values) == {"y"}:
+            return f"floor, y = {_num(float(values['y']), 3)} m"
+        if kind == "soil" and set(values) == {"r", "theta"}:
+            return (f"soil, r = {_num(float(values['r']), 3)} m, "
+                    f"θ = {_num(math.degrees(float(values['theta'])), 1)}°")
+    except ValueError:
+        pass
+    return s
 
 
 @dataclass(frozen=True)

@@ -25,17 +25,15 @@ Results are stored as ``dtype`` (complex128 or complex64) on the evaluated windo
 """
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 import os
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from . import checks as chk
+from . import store
 from ._moving_windows import (  # noqa: F401  (re-exported)
     QS_NODES,
     barycentric,
@@ -232,8 +230,9 @@ def _mirror_rows(arrays, rows, q_idx, computed, j):
 
 
 def _fingerprint(model, grid, labels, extra) -> str:
-    text = json.dumps([repr(model), repr(grid), labels, extra], sort_keys=True, default=str)
-    return hashlib.sha1(text.encode()).hexdigest()[:16]
+    # every value that determines a chunk (the model and grid by value, the labels, the windows and dtype, the
+    # chunk size) plus, through store.fingerprint, the package version and every tolerance of pip_tunnel.config
+    return store.fingerprint("moving_frame_greens", model, grid, labels, extra, CHUNK_POINTS)
 
 
 def moving_frame_greens(
@@ -320,7 +319,7 @@ def moving_frame_greens(
     p_direct = np.setdiff1d(p_struct, p_interp)
     n_src = len(sources)
     t0 = time.perf_counter()
-    cache = Path(cache_dir) if cache_dir is not None else None
+    cache = store.Store(cache_dir) if cache_dir is not None else None
     labels_s = [list(map(label_str, sources)), list(map(label_str, struct_labels)), list(map(label_str, soil_labels))]
     fp = _fingerprint(model, grid, labels_s, [float(wmax), float(kstr), tol, float(K_qs), str(np.dtype(dtype))])
 
@@ -371,19 +370,14 @@ def moving_frame_greens(
     for name, kk, ww, labels, factored, PQ in jobs:
         for c0 in range(0, kk.size, CHUNK_POINTS):
             sl = slice(c0, min(c0 + CHUNK_POINTS, kk.size))
-            f = cache / f"{name}_{fp}_{c0}.npz" if cache is not None else None
-            if f is not None and f.exists():
-                with np.load(f, allow_pickle=False) as z:
-                    vals = tuple(z[key] for key in sorted(z.files))
-            else:
+
+            def compute(sl=sl, name=name, kk=kk, ww=ww, labels=labels, factored=factored):
                 st, so = model.evaluate(kk[sl], ww[sl], sources, labels, factored=factored)
                 vals = (st,) if name != "soil" else (st, so[0], so[1])
-                vals = tuple(x.astype(dtype) for x in vals)
-                if f is not None:
-                    cache.mkdir(parents=True, exist_ok=True)
-                    tmp = f.with_name(f.stem + ".tmp.npz")
-                    np.savez(tmp, **{f"a{i}": x for i, x in enumerate(vals)})
-                    tmp.replace(f)
+                return {f"a{i}": x.astype(dtype) for i, x in enumerate(vals)}
+
+            arrays = cache.get_or_compute(fp, f"{name}_{c0}", compute)[0] if cache is not None else compute()
+            vals = tuple(arrays[key] for key in sorted(arrays))
             if name == "interp":
                 interp_flat[:, sl] = vals[0][fr, fs]
             else:

@@ -52,6 +52,9 @@ def plot_wavenumber_map(k, f, level_db, *, title: str = "", clabel: str = "level
     if speeds:
         ax.legend(fontsize=7, loc="lower right")
     ax.set_xlim(k[0], k[-1])
+    if f.size > 1 and f.min() >= 0.0:  # the first cell reaches half a step below f[0]: never below 0 Hz
+        half = 0.5 * abs(f[1] - f[0]), 0.5 * abs(f[-1] - f[-2])
+        ax.set_ylim(max(0.0, float(f.min()) - half[0]), float(f.max()) + half[1])
     ax.set_xlabel("axial wavenumber k [rad/m]")
     ax.set_ylabel("frequency f [Hz]")
     ax.set_title(title, fontsize=9)

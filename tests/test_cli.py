@@ -14,17 +14,44 @@ from optim.jobs import PointLoadConfig, pip_point_load
 PNGS = ("pip_map_k_f.png", "pip_mobility_x0.png", "pip_power.png")
 
 
+def _figure_texts(fig) -> list:
+    """Every title, axis label and legend entry of a matplotlib figure."""
+    out = [fig._suptitle.get_text()] if fig._suptitle is not None else []
+    for ax in fig.axes:
+        out += [ax.get_title(), ax.get_xlabel(), ax.get_ylabel()]
+        if ax.get_legend() is not None:
+            out += [t.get_text() for t in ax.get_legend().get_texts()]
+    return [t for t in out if t]
+
+
+def _recording_save_figure(module, store: dict):
+    """Wrap ``module.save_figure`` so that the figures a job writes are kept in ``store`` (name -> figure)."""
+    original = module.save_figure
+
+    def save(fig, path, *a, **k):
+        store[path.name] = fig
+        return original(fig, path, *a, **k)
+
+    return save
+
+
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
-    """One ``tunnelvib run --quick`` in-process, then a rerun (cache) and a ``--fresh`` rerun."""
+    """One ``tunnelvib run --quick`` in-process (the README's command, an alias of ``pip``), then a rerun
+    (cache) and a ``--fresh`` rerun; the figures of the first run are kept (name -> Figure)."""
+    import optim.jobs
+
     out = tmp_path_factory.mktemp("tv") / "out"
-    texts = []
-    for extra in ([], [], ["--fresh"]):
+    texts, figures = [], {}
+    for n, extra in enumerate(([], [], ["--fresh"])):
         cap = _Capture()
-        with cap:
+        with cap, pytest.MonkeyPatch.context() as mp:
+            if n == 0:
+                mp.setattr(optim.jobs, "save_figure", _recording_save_figure(optim.jobs, figures))
             code = main(["run", "--quick", "--out", str(out), *extra])
         assert code == 0
         texts.append(cap)
+    texts[0].figures = figures
     return out, texts
 
 
@@ -75,11 +102,44 @@ def test_rerun_resumes_from_cache_and_fresh_recomputes(quick_run):
     assert "resumed from cache: no" in third.out and "2 chunks computed, 0 loaded" in third.out
 
 
+def test_summary_is_written_to_summary_txt(quick_run):
+    """The text summary goes to OUT/summary.txt as well as to stdout (and is listed among the files)."""
+    out, (first, _, third) = quick_run
+    text = (out / "summary.txt").read_text(encoding="utf-8")
+    assert text == third.out  # the last run wrote it; stdout is the summary plus a newline
+    assert "energy check" in text and str(out / "summary.txt") in text
+
+
+def test_figures_read_like_prose_and_the_map_starts_at_0_hz(quick_run):
+    """Titles and legends show labels as people read them ('soil, r = 12 m, θ = 90°', pip_tunnel.greens.
+    label_text), never the canonical 'soil:r=12,theta=1.5707963...'; the quick (k, f) map (4 frequencies from
+    1 Hz, cells 26 Hz tall) does not run to negative frequencies."""
+    _, (first, _, _) = quick_run
+    figs = first.figures
+    assert set(figs) == set(PNGS)
+    texts = [t for f in figs.values() for t in _figure_texts(f)]
+    assert any("soil, r = 12 m, θ = 90°" in t for t in texts) and any("θ = 45°" in t for t in texts)
+    assert not any("theta=" in t or "soil:" in t or "1.5707" in t for t in texts), texts
+    lo, hi = figs["pip_map_k_f.png"].axes[0].get_ylim()
+    assert lo >= 0.0 and hi >= 80.0
+    assert "figures ..." in first.err  # every stage is announced on stderr
+
+
+def test_label_text():
+    from pip_tunnel.greens import label_text
+
+    assert label_text("rail1") == "rail 1"
+    assert label_text(("floor", 3.55)) == "floor, y = 3.55 m"
+    assert label_text(("soil", 12.0, math.pi / 2)) == "soil, r = 12 m, θ = 90°"
+    assert label_text("soil:r=12,theta=1.57079632679") == "soil, r = 12 m, θ = 90°"
+    assert label_text(("soil", 12.5, -math.pi / 8)) == "soil, r = 12.5 m, θ = -22.5°"
+
+
 def test_interrupted_run_resumes_missing_chunks(tmp_path):
     """Delete one cached chunk (as after a crash): only that chunk is recomputed, results are unchanged."""
     cfg = PointLoadConfig.quick(n_freq=2, chunk_size=1, n_k_map=5)
     r1 = pip_point_load(cfg, tmp_path, log=_Sink())
-    chunks = sorted((tmp_path / "cache").glob("*/chunk_*.npz"))
+    chunks = sorted((tmp_path / "cache").glob("pip_point_load/*/chunk_*.npz"))
     assert len(chunks) == 2
     chunks[1].unlink()
     r2 = pip_point_load(cfg, tmp_path, log=_Sink())
@@ -267,17 +327,36 @@ def test_adaptive_gauss_resolves_a_sharp_peak():
 
 
 @pytest.mark.filterwarnings("ignore:rail receptance at half the moving-frame window")
-def test_passby_quick(tmp_path, capsys):
-    """``tunnelvib passby --quick`` writes the seed's Figs. 8, 9, 10, 16, 17 and an npz with units (no pickle);
-    a bad case name exits 2."""
+def test_passby_quick(tmp_path, capsys, monkeypatch):
+    """``tunnelvib passby --quick`` writes the seed's Figs. 8, 9, 10, 16, 17, summary.txt and an npz (no pickle)
+    whose every array has its axes in the file (frequency in Hz for the spectra, ω̃ for the force and
+    unevenness spectra, t for the histories) and a unit; figure titles read like prose; a bad case name exits 2."""
+    import optim.passby_job
+
+    figures = {}
+    monkeypatch.setattr(optim.passby_job, "save_figure", _recording_save_figure(optim.passby_job, figures))
     assert main(["passby", "--quick", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "RMS velocity during the passage" in out
+    assert "RMS velocity during the passage" in out and "soil, r = 12 m, θ = 90°" in out
+    assert (tmp_path / "summary.txt").read_text(encoding="utf-8") == out
     for name in ("fig08_rail_velocity", "fig09_soil_velocity", "fig10_soil_spectrum", "fig16_contact_forces",
                  "fig17_rail_third_octaves"):
         assert (tmp_path / f"{name}_H25.png").stat().st_size > 1000
+    texts = [t for f in figures.values() for t in _figure_texts(f)]
+    assert len(figures) == 5 and any("soil, r = 12 m, θ = 90°" in t for t in texts)
+    assert not any("theta=" in t or "soil:" in t for t in texts), texts
     with np.load(tmp_path / "passby_H25.npz", allow_pickle=False) as z:
-        assert "m/s" in str(z["_units"]) and z["structural_velocity"].shape[-1] == 1024
+        n = 1024
+        names = list(z["_names"])
+        assert set(names) <= set(z.files) and len(z["_units"]) == len(names)
+        units = dict(zip(names, z["_units"]))
+        assert units["frequency_hz"] == "Hz" and units["omega_tilde"] == "rad/s" and units["t"] == "s"
+        assert z["structural_velocity"].shape[-1] == n and z["t"].shape == (n,)
+        np.testing.assert_array_equal(z["frequency_hz"], z["omega"] / (2 * np.pi))
+        assert z["frequency_hz"].shape == (n,) == z["structural_velocity_spectrum"].shape[-1:]
+        assert z["forces_spectrum"].shape == (2, 8, n) and z["omega_tilde"].shape == (n,)
+        assert z["unevenness_spectrum"].shape == (2, n) and z["axle_positions"].shape == (8,)
+        assert z["contact_forces"].shape == (2, 8, n)
     with pytest.raises(SystemExit) as e:
         main(["passby", "--case", "X99"])
     assert e.value.code == 2

@@ -268,3 +268,51 @@ def test_recovers_classical_optima_of_h4():
     p_ref = classical.peak_amplitude(mu, f_ref, z_ref, zp)
     assert abs(res.f - p_ref) / p_ref < 1e-4
     assert abs(res.x[0] - f_ref) < 2e-3 and abs(res.x[1] - z_ref) < 5e-3
+
+
+def _damage_truncate(p):
+    p.write_bytes(p.read_bytes()[:200])
+
+
+def _damage_garbage(p):
+    p.write_bytes(b"\x80\x04garbage that numpy would offer to unpickle")
+
+
+def _damage_flip(p):
+    data = bytearray(p.read_bytes())
+    data[len(data) // 2] ^= 0x01
+    p.write_bytes(bytes(data))
+
+
+@pytest.mark.parametrize("damage", [_damage_truncate, _damage_garbage, _damage_flip])
+def test_damaged_checkpoint_stops_or_restarts_as_chosen(tmp_path, damage):
+    """A damaged checkpoint: on_damaged="stop" (default) raises CheckpointError naming the file and saying it
+    is damaged, never numpy's advice to unpickle; on_damaged="restart" warns and gives the uninterrupted run."""
+    from optim.ga import CheckpointError
+    from pip_tunnel.store import CacheWarning
+
+    kw = dict(seed=4, population=12, generations=6)
+    ref = minimize(_rosenbrock, [[-2, 2], [-1, 3]], **kw)
+    ck = tmp_path / "run.npz"
+    minimize(_rosenbrock, [[-2, 2], [-1, 3]], checkpoint=ck, generations=3, seed=4, population=12)
+    damage(ck)
+    with pytest.raises(CheckpointError) as e:
+        minimize(_rosenbrock, [[-2, 2], [-1, 3]], checkpoint=ck, resume=True, **kw)
+    msg = str(e.value)
+    assert str(ck) in msg and "damaged" in msg and "allow_pickle" not in msg and "unsafely" not in msg
+    assert "resume=False" in msg and "--fresh" in msg
+    with pytest.warns(CacheWarning, match="damaged"):
+        res = minimize(_rosenbrock, [[-2, 2], [-1, 3]], checkpoint=ck, resume=True, on_damaged="restart", **kw)
+    np.testing.assert_array_equal(res.history, ref.history)
+    again = minimize(_rosenbrock, [[-2, 2], [-1, 3]], checkpoint=ck, resume=True, **kw)  # rewritten, loads
+    np.testing.assert_array_equal(again.history, ref.history)
+
+
+def test_checkpoint_path_must_be_a_file(tmp_path):
+    """An empty checkpoint path (Path('') is the current folder) or a folder: a ValueError naming it, not
+    IsADirectoryError from numpy."""
+    for bad in ("", tmp_path):
+        with pytest.raises(ValueError, match="checkpoint must be a file path"):
+            minimize(_rosenbrock, [[-2, 2], [-1, 3]], seed=0, generations=1, checkpoint=bad, resume=True)
+    with pytest.raises(ValueError, match="on_damaged"):
+        minimize(_rosenbrock, [[-2, 2], [-1, 3]], seed=0, generations=1, on_damaged="ignore")

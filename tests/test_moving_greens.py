@@ -68,7 +68,7 @@ def test_soil_window_truncation_against_untruncated():
 def test_cache_resume(tmp_path):
     """A cached evaluation reloads chunk files instead of recomputing and gives identical arrays."""
     a = moving_frame_greens(MODEL, GRID, ["rail1"], ["rail1"], cache_dir=tmp_path)
-    files = sorted(tmp_path.glob("*.npz"))
+    files = sorted(tmp_path.glob("*/*.npz"))  # pip_tunnel.store layout: root/<key>/<name>.npz
     assert files
     calls = []
     b = moving_frame_greens(MODEL, GRID, ["rail1"], ["rail1"], cache_dir=tmp_path, progress=lambda *x: calls.append(x))

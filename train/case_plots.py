@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from pip_tunnel.greens import label_str
+from pip_tunnel.greens import label_text
 
 from .passby import plot_contact_forces, plot_third_octave, third_octave_velocity_levels
 
@@ -57,7 +57,7 @@ def passby_figures(cases: dict, axle_positions, *, rail: str = "rail1", soil=Non
         j = case.structural_index(rail)
         a8[i].plot(res.t, res.velocity[j], lw=0.6)
         a8[i].plot(tn, np.zeros_like(tn), "rv", ms=4, label="axle passages")
-        a8[i].set(xlabel="time t [s]", ylabel=f"{rail} velocity [m/s]", title=f"{name}: v = {v:g} m/s")
+        a8[i].set(xlabel="time t [s]", ylabel=f"{label_text(rail)} velocity [m/s]", title=f"{name}: v = {v:g} m/s")
         a8[i].legend(fontsize="small")
         plot_contact_forces(case.forces, case.grid, rail=0, axles=(0, x.size - 1), ax=a16[i])
         a16[i].set_title(f"{name}: v = {v:g} m/s")
@@ -68,17 +68,18 @@ def passby_figures(cases: dict, axle_positions, *, rail: str = "rail1", soil=Non
             s = case.soil["u_r"]
             q = case.soil_index(soil)
             a9[i].plot(s.t, s.velocity[q], lw=0.6)
-            a9[i].set(xlabel="time t [s]", ylabel="soil radial velocity [m/s]", title=f"{name}: receiver {label_str(soil)}")
+            a9[i].set(xlabel="time t [s]", ylabel="soil radial velocity [m/s]",
+                      title=f"{name}: receiver {label_text(soil)}")
             f = s.frequency
             sel = (f > 0) & (f <= f_max)
             a10.plot(f[sel], np.abs(s.velocity_spectrum[q, sel]), lw=0.7, label=name)
     if soil is not None:
         a10.set(xlabel="frequency f [Hz]", ylabel="|soil radial velocity spectrum| [m s$^{-1}$ Hz$^{-1}$]",
-                title=f"receiver {label_str(soil)}")
+                title=f"receiver {label_text(soil)}")
         a10.legend()
     f17 = Figure(figsize=(8, 4.5), layout="constrained")
     plot_third_octave(bands, np.array(levels), labels=labels, ax=f17.subplots())
-    f17.axes[0].set_title(f"{rail} vertical velocity, one-third octaves")
+    f17.axes[0].set_title(f"{label_text(rail)} vertical velocity, one-third octaves")
     out["fig17_rail_third_octaves"] = f17
     return out
 
@@ -95,13 +96,14 @@ def passby_summary(cases: dict, axle_positions, *, rail: str = "rail1", soil=Non
         tn = -x / case.grid.speed
         sel = (res.t > tn.min() - 0.1) & (res.t < tn.max() + 0.1)
         rms[name] = float(np.sqrt(np.mean(res.velocity[j, sel] ** 2)))
-        lines.append(f"{name}: {rail} RMS velocity during the passage = {rms[name]:.3g} m/s")
+        lines.append(f"{name}: {label_text(rail)} RMS velocity during the passage = {rms[name]:.3g} m/s")
         if soil is not None:
             s = case.soil["u_r"]
             f = s.frequency
             band = (f > 0) & (f <= f_max)
             spec = np.abs(s.velocity_spectrum[case.soil_index(soil), band])
-            lines.append(f"{name}: soil {label_str(soil)} radial velocity spectrum peaks at {f[band][np.argmax(spec)]:.1f} Hz "
+            lines.append(f"{name}: {label_text(soil)}: radial velocity spectrum peaks at "
+                         f"{f[band][np.argmax(spec)]:.1f} Hz "
                          "(seed Fig. 10: a narrow dominant band)")
     speeds = {name: case.grid.speed for name, case in cases.items()}
     names = sorted(rms, key=speeds.get)

@@ -1,0 +1,71 @@
+"""The built-in jobs of the ``tunnelvib`` command line: ``pip`` (alias ``run``), ``passby``, ``info``.
+
+Only the command-line glue lives here (options and the mapping of parsed options onto a config); it imports
+no numerics, so that building the parser stays instant. The jobs themselves: :mod:`optim.jobs`
+(PiP point load), :mod:`optim.passby_job`, :mod:`optim.info_job`.
+"""
+from __future__ import annotations
+
+from .jobtools import nonnegative_int
+from .registry import Job, alias, register
+
+#: numba kernel modules compiled by each job (for the first-run notice, optim.jobtools.kernels_cached)
+PIP_KERNELS = ("pip_tunnel._pip_kernel", "pip_tunnel._cavity_kernel", "pip_tunnel.bessel", "pip_tunnel.shell")
+PASSBY_KERNELS = PIP_KERNELS + ("pip_tunnel._double_deck_kernel", "pip_tunnel._floor_kernel", "pip_tunnel.junction",
+                                "train._passby_kernels", "train.vehicle")
+
+
+# ---- pip: the PiP point-load job --------------------------------------------------------------------
+def _pip_arguments(p) -> None:
+    p.add_argument("--quick", action="store_true", help="coarse grids (a few seconds), for tests")
+    p.add_argument("--soil", choices=("hard", "soft"), default="hard", help="soil of seed 003 Table 1 (default: hard)")
+
+
+def _pip_config(args):
+    from .jobs import PointLoadConfig
+
+    return PointLoadConfig.quick(soil=args.soil) if args.quick else PointLoadConfig(soil=args.soil)
+
+
+register(Job(
+    "pip", "optim.jobs:PointLoadConfig", "optim.jobs:pip_point_load",
+    help="PiP tunnel-soil response to a unit point load at the invert (the built-in default case)",
+    description="PiP tunnel-soil response of the seed tunnel (seed 003 Table 2) to a unit vertical point load "
+    "at the invert: (k, f) map of the soil mobility at r = 12 m, point mobilities at x = 0, and the power "
+    "balance. Results are cached per frequency chunk in OUT/cache; a rerun resumes.",
+    add_arguments=_pip_arguments, config_from_args=_pip_config, kernels=PIP_KERNELS,
+))
+alias("run", "pip")  # `tunnelvib run` (README) until the absorber-design job takes the name
+
+
+# ---- passby ------------------------------------------------------------------------------------------
+def _passby_arguments(p) -> None:
+    p.add_argument("--case", choices=("H20", "H25", "S20", "S25"), default="H25", help="seed case (default H25)")
+    p.add_argument("--quick", action="store_true", help="N = 1024, dt = 1/120 s, 40 Hz band (seconds)")
+    p.add_argument("--seed", type=nonnegative_int, default=1, metavar="N",
+                   help="seed of the rail profiles, a non-negative integer (default 1)")
+
+
+def _passby_config(args):
+    from .passby_job import PassbyConfig
+
+    return PassbyConfig.seed_case(args.case, quick=args.quick, seed=args.seed)
+
+
+register(Job(
+    "passby", "optim.passby_job:PassbyConfig", "optim.passby_job:passby_job",
+    help="train pass-by over a seed-003 case on the 2.5D double-deck model (seed Figs. 8-10, 16, 17)",
+    description="Moving-frame Green's functions of the double-deck model, FRA rail profiles, wheel/rail forces "
+    "of the seed's two-car train and the pass-by at x = 0 of rail 1, the floor at y = 3.55 m and the soil "
+    "receiver s10 (r = 12 m, theta = pi/2). Green's functions are cached in OUT/cache; a rerun resumes.",
+    add_arguments=_passby_arguments, config_from_args=_passby_config, kernels=PASSBY_KERNELS,
+))
+
+
+# ---- info --------------------------------------------------------------------------------------------
+register(Job(
+    "info", "optim.info_job:InfoConfig", "optim.info_job:info",
+    help="print the built-in parameters with units and the conventions",
+    description="Print the built-in parameters with units and the conventions of docs/design.md §2.",
+    writes_files=False,
+))

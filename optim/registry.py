@@ -1,0 +1,201 @@
+"""The job protocol and the registry the ``tunnelvib`` command line is built from.
+
+A **job** is one command: a frozen dataclass of values (its config: models, grids, trains as the
+``pip_tunnel``/``train`` dataclasses, numbers; never preset names) and a function
+``run(config, out_dir, *, fresh=False, log=None) -> JobResult`` that writes its results to ``out_dir``
+and returns them. The CLI knows nothing about individual jobs: for each registered :class:`Job` it makes a
+subcommand, adds the generic options (``--out``, ``--fresh`` for jobs that write files), lets the job add
+its own (:attr:`Job.add_arguments`), turns the parsed arguments into a config (:attr:`Job.config_from_args`)
+and calls :attr:`Job.run`.
+
+This module imports no numerics (``tunnelvib --help`` stays instant): a job's config type and run function
+may be given as ``"module:attribute"`` strings, imported when first used.
+
+Registering a job (e.g. in ``optim/my_job.py``, registered from :mod:`optim.builtin_jobs`)::
+
+    from optim.registry import Job, register
+
+    def _add_arguments(parser):                 # options of this job only; --out/--fresh are generic
+        parser.add_argument("--quick", action="store_true", help="coarse grids")
+
+    def _config_from_args(args):                # argparse namespace -> config (values, validated)
+        from optim.my_job import MyConfig
+        return MyConfig.quick() if args.quick else MyConfig()
+
+    register(Job("mine", "optim.my_job:MyConfig", "optim.my_job:run", help="one line for --help",
+                 add_arguments=_add_arguments, config_from_args=_config_from_args,
+                 kernels=("pip_tunnel._pip_kernel",)))
+"""
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+__all__ = ["Job", "JobResult", "JOBS", "ALIASES", "register", "alias", "get_job"]
+
+
+@dataclass
+class JobResult:
+    """What a job returns.
+
+    Attributes
+    ----------
+    out_dir : Path or None
+        The results folder (None for jobs that write no files).
+    files : list of Path
+        Every file written (results ``.npz``, figures, ``summary.txt``).
+    arrays : dict
+        The arrays of the results file.
+    summary : str
+        The text summary (also written to ``out_dir/summary.txt``), printed by the CLI.
+    chunks_computed, chunks_cached : int
+        Cache statistics: entries computed by this run and entries loaded from the cache.
+    extra : dict
+        Anything else a caller may want (job specific).
+    """
+
+    out_dir: Path | None
+    files: list
+    arrays: dict
+    summary: str
+    chunks_computed: int = 0
+    chunks_cached: int = 0
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def cache(self) -> dict:
+        """``{"computed": n, "cached": m}``."""
+        return {"computed": self.chunks_computed, "cached": self.chunks_cached}
+
+
+def _resolve(ref, what: str):
+    if not isinstance(ref, str):
+        return ref
+    module, sep, attr = ref.partition(":")
+    if not sep or not module or not attr:
+        raise ValueError(f"Job {what} must be an object or a 'module:attribute' string, got {ref!r}")
+    obj = importlib.import_module(module)
+    for part in attr.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+def _no_arguments(parser) -> None:
+    """Default :attr:`Job.add_arguments`: the job has no options of its own."""
+
+
+class Job:
+    """A registered command.
+
+    Parameters
+    ----------
+    name : str
+        Subcommand name (``tunnelvib NAME``): lower case letters, digits and '-'.
+    config_type : type or str
+        The frozen config dataclass, or ``"module:Class"`` (imported when first used).
+    run : callable or str
+        ``run(config, out_dir, *, fresh=False, log=None) -> JobResult``, or ``"module:function"``. For a job
+        with ``writes_files=False``, ``out_dir`` is None.
+    help : str
+        One line for ``tunnelvib --help``.
+    add_arguments : callable(argparse.ArgumentParser), optional
+        Adds the job's own options (keep it light: no numerics imports).
+    config_from_args : callable(argparse.Namespace) -> config, optional
+        Builds and validates the config (raise ``ValueError`` naming field, value and allowed range). Default:
+        ``config_type()``.
+    description : str, optional
+        Paragraph for ``tunnelvib NAME --help`` (default: ``help``).
+    writes_files : bool
+        The CLI adds ``--out DIR`` (default ``tunnelvib_out``) and ``--fresh`` and checks the folder first.
+    kernels : tuple of str
+        Modules whose numba kernels the job compiles on first use (``"pip_tunnel._pip_kernel"``); when their
+        on-disk cache is missing the CLI says that compilation is coming.
+    """
+
+    def __init__(self, name: str, config_type, run, help: str, add_arguments: Callable | None = None,
+                 config_from_args: Callable | None = None, *, description: str | None = None,
+                 writes_files: bool = True, kernels: tuple = ()):
+        if not isinstance(name, str) or not name or not all(c.islower() or c.isdigit() or c == "-" for c in name):
+            raise ValueError(f"Job name must be lower-case letters, digits and '-', got {name!r}")
+        for what, f in (("add_arguments", add_arguments), ("config_from_args", config_from_args)):
+            if f is not None and not callable(f):
+                raise ValueError(f"Job {name}: {what} must be callable or None, got {type(f).__name__}")
+        self.name = name
+        self._config_type = config_type
+        self._run = run
+        self.help = str(help)
+        self.description = self.help if description is None else str(description)
+        self.add_arguments = add_arguments if add_arguments is not None else _no_arguments
+        self._config_from_args = config_from_args
+        self.writes_files = bool(writes_files)
+        self.kernels = tuple(kernels)
+
+    def __repr__(self) -> str:
+        return f"Job({self.name!r})"
+
+    @property
+    def config_type(self) -> type:
+        """The config class (imported on first access)."""
+        self._config_type = _resolve(self._config_type, "config_type")
+        return self._config_type
+
+    @property
+    def run(self) -> Callable[..., JobResult]:
+        """The run function (imported on first access)."""
+        self._run = _resolve(self._run, "run")
+        return self._run
+
+    def config_from_args(self, args) -> Any:
+        """The config of parsed CLI arguments (checked to be a ``config_type``)."""
+        cfg = self._config_from_args(args) if self._config_from_args is not None else self.config_type()
+        if not isinstance(cfg, self.config_type):
+            raise TypeError(f"Job {self.name}: config_from_args returned a {type(cfg).__name__}, "
+                            f"expected {self.config_type.__name__}")
+        return cfg
+
+
+#: name -> Job of every registered job, in registration order (the CLI's subcommands)
+JOBS: dict[str, Job] = {}
+#: alias -> name of the job it stands for (e.g. ``"run" -> "pip"`` until a job named ``run`` is registered)
+ALIASES: dict[str, str] = {}
+
+
+def register(job: Job, *, replace: bool = False) -> Job:
+    """Add ``job`` to :data:`JOBS`; a job named like an alias takes the name over (the alias is dropped).
+
+    Raises ``ValueError`` if a job of that name is registered already, unless ``replace=True``.
+    """
+    if not isinstance(job, Job):
+        raise ValueError(f"register needs a Job, got {type(job).__name__}")
+    if job.name in JOBS and not replace:
+        raise ValueError(f"a job named {job.name!r} is registered already (replace=True to replace it)")
+    ALIASES.pop(job.name, None)
+    JOBS[job.name] = job
+    return job
+
+
+def alias(name: str, target: str) -> None:
+    """Make ``tunnelvib NAME`` run the job ``target`` (until a job called ``name`` is registered)."""
+    if target not in JOBS:
+        raise ValueError(f"alias {name!r}: no job named {target!r}; jobs are {sorted(JOBS)}")
+    if name in JOBS:
+        raise ValueError(f"alias {name!r}: a job of that name is registered")
+    ALIASES[name] = target
+
+
+def get_job(name: str) -> Job:
+    """The job called ``name`` (or aliased so)."""
+    if name in JOBS:
+        return JOBS[name]
+    if name in ALIASES:
+        return JOBS[ALIASES[name]]
+    raise KeyError(f"no job named {name!r}; jobs are {sorted(JOBS)}, aliases {sorted(ALIASES)}")
+
+
+def _load_builtin() -> None:
+    from . import builtin_jobs  # noqa: F401  (registers pip, run -> pip, passby, info)
+
+
+_load_builtin()
