@@ -59,7 +59,6 @@ def _coupled_kernel(h, kstar, z0, z, status):
     """
     n_w, n_a = kstar.shape
     n_rhs = z0.shape[2]
-    a = z0[0, :, :n_a].copy() if n_rhs >= n_a else z0[0, :, :1].copy()
     a = h[0].copy()
     b = z0[0].copy()
     for w in range(n_w):
