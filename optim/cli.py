@@ -3,8 +3,13 @@
 Commands::
 
     tunnelvib run [--out DIR] [--quick] [--fresh] [--soil hard|soft]
+    tunnelvib passby [--case H20|H25|S20|S25] [--out DIR] [--quick] [--seed N] [--fresh]
     tunnelvib info
     tunnelvib --version
+
+``run`` is the PiP point-load job (:func:`optim.jobs.pip_point_load`), ``passby`` a train pass-by over a seed-003
+case on the double-deck model (:func:`optim.passby_job.seed_passby`), ``info`` prints the built-in parameters and
+the conventions.
 
 Only argparse is imported at module level so that ``tunnelvib --help`` is instant; every command imports
 what it needs when it runs.
@@ -26,7 +31,10 @@ Conventions (docs/design.md §2):
   - Moving frame x~ = x - v t; omega = omega~ + k v.
   - Vertical displacements of rails, floor, wheels, absorbers positive downward; soil receivers at angle theta
     from the horizontal (theta = pi/2 straight up); cylindrical components (r, theta, x), u_r outward.
-  - Energy flow positive outward: traction tau = -sigma . e_r (inner region on the outer one).
+  - Soil tractions are stored as t = sigma . e_r (the outer region acting on the inner one). The power
+    flowing outward through a circle of radius r is P = -1/2 Re (closed integral of t . conj(i omega u) r dtheta),
+    positive = leaving the tunnel. Seed 003 Eq. 31 uses tau = -sigma . e_r (the inner region acting on the
+    outer one), so v . tau = -v . t (docs/theory.md §7.1).
   - Insertion loss IL = 10 log10(E/E'), positive = improvement.
   - Levels: velocity Green's functions in dB re 1 m N^-1 s^-1; energy in dB re 1 J; power in dB re 1 W."""
 

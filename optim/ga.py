@@ -1,10 +1,12 @@
 """A real-coded genetic algorithm with seeded, resumable runs.
 
-The structure follows pymoo (STYLE.md): one public ``minimize`` validates its inputs and owns the single
+The structure follows pymoo's: one public ``minimize`` validates its inputs and owns the single
 ``np.random.default_rng(seed)``; the operators (tournament selection, bounded SBX crossover, bounded
 polynomial mutation, elitism) are private functions of that generator and plain arrays; evaluation of a
-whole population goes through an injected ``runner(objective, X)``, so that a process pool or a Dask client
-can farm out batches without the GA knowing.
+whole population goes through an injected ``runner(objective, X) -> f`` callable (default: the objective
+called on the whole population). A caller may pass any callable with that signature, for instance one that
+spreads the rows over its own worker processes; the GA does not know, and the package ships no runner of its
+own (batch studies are planned, docs/design.md §1).
 
 Every random draw has a fixed shape that depends only on the settings (never on fitness values or on
 which branch an operator takes), so one seed gives one sequence of draws and a run restarted from a
@@ -242,8 +244,8 @@ def minimize(
     tournament : int
         Tournament size for parent selection (>= 1; 1 is random selection).
     runner : callable or None
-        ``runner(objective, X) -> f`` evaluates a batch (e.g. over a process pool); None calls
-        ``objective(X)`` directly.
+        ``runner(objective, X) -> f`` evaluates a batch (any callable the caller supplies, e.g. one that uses
+        its own worker pool; none is shipped); None calls ``objective(X)`` directly.
     progress : None, True or callable
         True prints one line per generation to stderr (generation, best, mean, evaluations, elapsed);
         a callable is called as ``progress(generation, best_x, best_f)`` after each generation (also 0).

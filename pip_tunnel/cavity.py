@@ -14,7 +14,7 @@ Ring-mode families (components ordered (r, θ, x)):
   entry, the torsional term (as the anchor table does); family A returns only the torsional θθ entry and
   zeros elsewhere (its r and x motions vanish identically).
 
-Sign conventions (anchor README §1 item 3): the traction applied TO the soil on the cavity wall is
+Sign conventions (tests/data/README.md §1, item 3): the traction applied TO the soil on the cavity wall is
 T = −σ·e_r (the soil's outward normal is −e_r). The cavity stiffness K_cav = −T(a) U(a)⁻¹ maps wall
 displacement to that traction [N/m³]; the compliance C = K_cav⁻¹ [m³/N]. The soil pushes on the shell with
 +σ·e_r = −K_cav u, so the shell ring-mode equation is (D_sh + K_cav) u = q_ext. For a solid cylinder the

@@ -177,7 +177,7 @@ def test_soil_filled_cavity_reproduces_fullspace():
     fullspace_cylindrical (Tadeu & Kausel, docs/theory.md §1).
 
     60 modes: displacements and tractions ≤ 1e-8 (measured ≤ 1.2e-12). Convergence of the displacement
-    error with 5, 10, 20 modes reproduces the PHYSICS table within 10 % (measured 1.9e-1/5.0e-3/2.8e-5 radial,
+    error with 5, 10, 20 modes reproduces the docs/theory.md §2.2 table within 10 % (measured 1.9e-1/5.0e-3/2.8e-5 radial,
     1.3e-1/1.1e-3/3.4e-6 axial, 2.7e-1/1.3e-2/5.8e-5 tangential) and decreases monotonically."""
     from pip_tunnel.fullspace import fullspace_cylindrical
 

@@ -197,6 +197,21 @@ def test_info_prints_parameters_with_units(capsys):
         assert s in out
 
 
+def test_info_states_the_stored_traction_and_the_energy_sign(capsys):
+    """`tunnelvib info` must describe the tractions the package stores (t = σ·e_r, the convention written into
+    every GreensResult) and the outward-power sign that goes with it (docs/theory.md §7.1); the seed's
+    τ = −σ·e_r is named as the seed's, not as ours."""
+    from pip_tunnel.greens import CONVENTIONS
+
+    assert main(["info"]) == 0
+    out = capsys.readouterr().out
+    assert "t = sigma . e_r" in CONVENTIONS
+    assert "stored as t = sigma . e_r" in out
+    assert "-1/2 Re" in out and "positive = leaving the tunnel" in out
+    assert "Eq. 31 uses tau = -sigma . e_r" in out
+    assert "docs/theory.md §7.1" in out
+
+
 @pytest.mark.parametrize("argv", [["run", "--soil", "mud"], ["frobnicate"], [], ["run", "--bogus"],
                                   ["info", "extra"]])
 def test_bad_arguments_exit_2_with_message(argv, capsys):

@@ -83,8 +83,8 @@ def test_argument_checks(seed_decoupled):
 def test_floor_modes_2d_physics_table(seed_decoupled, junction, expected, tol):
     """docs/theory.md §3.5b: independent plane-strain calculation (rails decoupled) of the coupled floor modes
     of the seed model in hard soil, k = 0: rigid S1 11.95, A1 33.38, S2 67.6 Hz; pinned S1 6.10, A1 24.35,
-    S2 54.96 Hz, labels S, A, S (the reverse of seed 003 §5.4). Tolerances as in the brief (0.05 Hz; 0.1 Hz
-    for the rigid S2, quoted to 0.1 Hz in PHYSICS)."""
+    S2 54.96 Hz, labels S, A, S (the reverse of seed 003 §5.4). Tolerances 0.05 Hz (0.1 Hz
+    for the rigid S2, quoted to 0.1 Hz in docs/theory.md)."""
     m = replace(seed_decoupled, floor=replace(seed_decoupled.floor, junction=junction))
     modes = floor_modes_2d(m, 80.0)
     assert [s for s, _, _ in modes] == [s for s, _ in expected]

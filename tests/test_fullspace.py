@@ -163,7 +163,7 @@ def test_plane_strain_and_antiplane_decouple_at_k0():
 
 def test_evanescent_range_is_stable():
     """|k| ≫ |k_s|: the field decays like e^{-|k| r}; the scaled K_n give finite values that underflow to 0
-    instead of inf·0 = NaN, without floating-point warnings (brief H1, item 1)."""
+    instead of inf·0 = NaN, without floating-point warnings (pip_tunnel.fullspace module docstring)."""
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with np.errstate(over="raise", invalid="raise", divide="raise"):
@@ -184,7 +184,7 @@ def test_near_field_cancellation_warns():
 # ---------------------------------------------------------------------------------------------------
 def test_cylindrical_components_on_the_axes():
     """At θ = 0 the receiver basis (e_r, e_θ, e_x) is (y, z, x) and t = σ·e_y; a source at (r0, θ0 = π/2) has
-    basis (z, −y, x). Direct read-out of the Cartesian tensors (definition in brief H1, item 2)."""
+    basis (z, −y, x). Direct read-out of the Cartesian tensors (definition in the fullspace_cylindrical docstring)."""
     k, r, r0 = 0.4, 5.0, 2.0
     H = fullspace_cylindrical(SOIL_05, k, OMEGA, r, 0.0, r0, math.pi / 2)
     G, S = fullspace_greens(SOIL_05, k, OMEGA, r, -r0, stresses=True)

@@ -70,7 +70,7 @@ def test_hetenyi_static_limit():
 
 @pytest.mark.validation
 def test_free_beam_point_receptance():
-    """Free beam (k_f → 0, light damping): W(0) = −(1+i)/(4EIκ³), κ⁴ = mΩ²/EI (Cremer-Heckl, PHYSICS §4.3)."""
+    """Free beam (k_f → 0, light damping): W(0) = −(1+i)/(4EIκ³), κ⁴ = mΩ²/EI (Cremer-Heckl, docs/theory.md §4.3)."""
     f = np.array([10.0, 50.0, 200.0])
     fa = Fastener(1e-6, 1e-6)
     w = moving_load_on_kelvin_beam(SEED_RAIL, fa, 0.0, f, 0.0)

@@ -37,17 +37,15 @@ def test_band_variance_anchor_class3():
 @pytest.mark.validation
 @pytest.mark.parametrize(
     "lmin, lmax, table_mm",
-    [(1.524, 304.8, [37.57, 34.45, 28.19, 25.04, 15.63, 6.29]), (0.3, 30.0, [9.80, 8.98, 7.35, 6.53, 4.08, 1.64])],
+    [(1.524, 304.8, [37.57, 34.45, 28.19, 25.03, 15.63, 6.29]), (0.3, 30.0, [9.80, 8.98, 7.35, 6.53, 4.08, 1.64])],
 )
 def test_rms_table(lmin, lmax, table_mm):
     """docs/theory.md §6 RMS table (mm) to its quoted 0.01 mm (half a unit: 0.005 mm). The table itself rests on the
     FRA A_v values, tagged [L] there (recalled, not re-read), so this checks the units (cm² → m², k = 0.25), not
-    the FRA source. One entry is off by rounding: class 4 over 1.524-304.8 m evaluates to 25.0348 mm, which the
-    table prints as 25.04 (should be 25.03); that entry is held to 0.01 mm and the discrepancy is reported."""
+    the FRA source. Class 4 over 1.524-304.8 m evaluates to 25.0348 mm (25.03 in the table)."""
     for c, ref in zip(range(1, 7), table_mm):
         rms_mm = 1e3 * np.sqrt(un.fra_band_variance(c, *_band(lmin, lmax)))
-        tol = 0.01 if (c == 4 and lmax == 304.8) else 0.005
-        assert abs(rms_mm - ref) <= tol + 1e-9, (c, rms_mm, ref)
+        assert abs(rms_mm - ref) <= 0.005 + 1e-9, (c, rms_mm, ref)
 
 
 def test_psd_class_order_and_units():

@@ -12,7 +12,7 @@ seed rails and with the rails decoupled) beside docs/theory.md §3.5b and beside
 Coordinates: θ = 0 is the +y side of the floor (rail 2's side, rail 1 is at y = −0.75 m). The seed loads "the
 right rail"; by the mirror symmetry of the model, rail 1 seen at θ = 0 is rail 2 seen at θ = π, so the
 three panels of the seed appear here with θ = 0 and θ = π exchanged if its right rail is our rail 2.
-Nothing here was adjusted toward a seed or PHYSICS number.
+Nothing here was adjusted toward a seed number or a number of docs/theory.md.
 """
 from __future__ import annotations
 
@@ -40,7 +40,7 @@ GRID = {"default": (np.linspace(-3.0, 3.0, 121), np.arange(1.0, 80.0 + 1e-9, 0.5
         "quick": (np.linspace(-3.0, 3.0, 31), np.linspace(1.0, 80.0, 40))}
 
 #: docs/theory.md §3.5b (independent 2D calculation, rails decoupled): (mode, symmetry, f′ [Hz], ζ or None)
-PHYSICS_2D = {
+THEORY_2D = {
     "rigid": (("S1", "S", 11.95, 0.025), ("A1", "A", 33.38, 0.057), ("S2", "S", 67.6, 0.075)),
     "pinned": (("S1", "S", 6.10, None), ("A1", "A", 24.35, None), ("S2", "S", 54.96, None)),
 }
@@ -110,10 +110,10 @@ def mode_table(model, f_max: float = 80.0, df: float = 0.25) -> list[dict]:
 
 def format_table(rows) -> str:
     """The mode table beside docs/theory.md §3.5b and the seed's labels, as text."""
-    ref = {(j, m): (f, z) for j, modes in PHYSICS_2D.items() for m, _, f, z in modes}
+    ref = {(j, m): (f, z) for j, modes in THEORY_2D.items() for m, _, f, z in modes}
     lines = ["2D (k = 0) coupled floor modes, hard soil, floor load: centre (S) / pair ±b/4 in antiphase (A)",
              f"{'junction':8} {'rails':9} {'mode':4} {'sym':3} {'order':5} {'f′ AAA':>9} {'ζ AAA':>7} "
-             f"{'f′ quad':>9} {'ζ quad':>7} {'PHYSICS §3.5b':>15} {'seed §5.4':>9}"]
+             f"{'f′ quad':>9} {'ζ quad':>7} {'theory §3.5b':>15} {'seed §5.4':>9}"]
     for r in rows:
         same = [q for q in rows if q["junction"] == r["junction"] and q["rails"] == r["rails"]]
         order = 1 + sorted(q["f"] for q in same).index(r["f"])
@@ -123,7 +123,7 @@ def format_table(rows) -> str:
         lines.append(f"{r['junction']:8} {r['rails']:9} {r['mode']:4} {r['symmetry']:3} {order:5d} "
                      f"{r['f']:9.3f} {100 * r['zeta']:6.2f}% {r['f_quad']:9.3f} {100 * r['zeta_quad']:6.2f}% "
                      f"{phys:>15} {seed:>9}")
-    lines.append("PHYSICS §3.5b values are for the floor without rails (compare the 'decoupled' rows); it states that "
+    lines.append("docs/theory.md §3.5b values are for the floor without rails (compare the 'decoupled' rows); it states that "
                  "the rails move them by <= 0.1 Hz (S1, A1) and ~0.5 Hz (S2). 'seed §5.4' is the seed's label for the "
                  "mode of that order. AAA: rational approximation of the sweep; quad: local quadratic fit of 1/H "
                  "(biased near the strongly damped pole beside S2).")

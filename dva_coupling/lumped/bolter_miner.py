@@ -216,9 +216,11 @@ class BolterDVA:
     mass : float
         m_d [kg], > 0 (Table 9: 1638).
     stiffness : float
-        k_d [N/m], > 0. Default 1.06e6: Table 9 prints 1.06e5, which tunes 1638 kg to 1.28 Hz, far from the
-        4 Hz mode it is designed for; every row of Table 7 tunes to 4.04-4.08 Hz, and 1.06e6 gives 4.05 Hz,
-        so the printed exponent is taken as a slip.
+        k_d [N/m], > 0. Default 1.06e6. Tables 8 and 9 print 1.06e5, which tunes 1638 kg to 1.28 Hz, far from
+        the 4 Hz mode it is designed for; every row of Table 7 tunes to 4.04-4.08 Hz, 1.06e6 gives 4.05 Hz and
+        the split peaks of Fig. 7, so 1.06e6 is kept. The printed value is not simply a slip, though: in this
+        model it reproduces the J of Table 8 better than 1.06e6 does, so the paper does not settle which
+        value it used (``validation/lumped_seed002.py``).
     damping : float
         c_d [N s/m], >= 0 (Table 9: 5.38e3).
     l_d : float
