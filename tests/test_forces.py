@@ -9,6 +9,7 @@ from tests.naive_passby import naive_axle_rail_receptance, naive_forces
 from pip_tunnel.presets import SEED_FASTENER, SEED_RAIL, SEED_TRACK
 from train.forces import axle_rail_receptance, axle_unevenness, train_forces, wheel_rail_forces
 from train.moving_load import MovingFrameGrid, kelvin_beam_receptance, kelvin_track_receptance, moving_load_on_kelvin_beam
+from train.vehicle import Train
 
 SEED_AXLES = np.array([0.0, -2.2, -15.0, -17.2, -22.0, -24.2, -37.0, -39.2])
 EI, M = SEED_RAIL.bending_stiffness, SEED_RAIL.mass_per_length
@@ -149,8 +150,7 @@ def test_forces_naive_twin_and_axle_phase():
 def test_train_forces_impedance_equals_receptance():
     """train_forces (Train.wheel_impedance form) equals Eq. 7 with Train.receptance at ω̃ ≠ 0 and is 0 at
     ω̃ = 0 (the free vehicle cannot push on a zero-frequency profile); seed train on Kelvin rails, 25 m/s."""
-    vehicle = pytest.importorskip("train.vehicle")
-    train = vehicle.Train.preset("seed003")
+    train = Train.preset("seed003")
     grid = MovingFrameGrid(1024, 1 / 120, 25.0)
     h = grid.evaluate(kelvin_track_receptance(SEED_RAIL, SEED_FASTENER))
     rng = np.random.default_rng(5)
@@ -220,8 +220,7 @@ def test_receptance_bad_input():
 def test_train_forces_checks_window_and_speed():
     """train_forces refuses a grid whose window N·Δt·v does not hold the train plus the decay length, and a
     speed at/above the soil shear-wave speed."""
-    vehicle = pytest.importorskip("train.vehicle")
-    train = vehicle.Train.preset("seed003")
+    train = Train.preset("seed003")
     grid = MovingFrameGrid(256, 1 / 240, 25.0)  # L = 26.7 m < 39.2 m
     h = np.zeros((2, 2, 256, 256), dtype=complex)
     with pytest.raises(ValueError, match="train span"):

@@ -1,10 +1,11 @@
-"""Tests of optim.ga (interface of /work/briefs/ga_spec.md)."""
+"""Tests of optim.ga (the interface documented in optim/ga.py)."""
 from __future__ import annotations
 
 
 import numpy as np
 import pytest
 
+from dva_coupling.lumped import classical
 from optim.ga import GAResult, minimize
 
 
@@ -247,12 +248,11 @@ def test_recovers_exact_hinf_optimum(mu, f_ref, z_ref, peak_ref):
 
 
 @pytest.mark.validation
-def test_recovers_classical_optima_of_h4():
-    """The GA against H4's independent optimisers (dva_coupling.lumped.classical, docs/theory.md §8):
+def test_recovers_classical_optima():
+    """The GA against the independent optimisers of dva_coupling.lumped.classical (docs/theory.md §8):
     exact H2 for white force → displacement (closed form f = sqrt(1+μ/2)/(1+μ), ζ = sqrt(μ(4+3μ)/(8(1+μ)(2+μ))))
     using ``h2_norm`` as the objective, and the numerical H∞ optimum on a damped primary (ζ_p = 0.02, where no
     closed form exists) using ``primary_frf`` peaks sampled as above. μ = 0.05."""
-    classical = pytest.importorskip("dva_coupling.lumped.classical")
     mu = 0.05
     h2 = lambda X: np.array([classical.h2_norm(mu, f, z) for f, z in X])  # noqa: E731
     res = minimize(h2, [[0.7, 1.1], [0.01, 0.5]], seed=2, population=30, generations=60)

@@ -8,7 +8,10 @@ from pip_tunnel.track import Fastener
 from tests.naive_passby import naive_antidiagonal, naive_passby_direct
 from train._passby_kernels import _antidiagonal_kernel
 from train.moving_load import MovingFrameGrid, kelvin_beam_receptance, kelvin_track_receptance, moving_load_on_kelvin_beam
+from train import unevenness as unev
+from train.forces import train_forces
 from train.passby import force_wavenumber_spectrum, passby, third_octave_velocity_levels
+from train.vehicle import Train
 
 SEED_AXLES = np.array([0.0, -2.2, -15.0, -17.2, -22.0, -24.2, -37.0, -39.2])
 
@@ -207,11 +210,7 @@ def test_force_wavenumber_spectrum():
 
 def _seed_train_passby():
     """Seed train (train.vehicle) on two Kelvin rails (rigid floor), FRA class 3 profiles, 20 m/s."""
-    vehicle = pytest.importorskip("train.vehicle")
-    unev = pytest.importorskip("train.unevenness")
-    from train.forces import train_forces
-
-    train = vehicle.Train.preset("seed003")
+    train = Train.preset("seed003")
     grid = MovingFrameGrid(1024, 1 / 120, 20.0)
     h = grid.evaluate(kelvin_track_receptance(SEED_RAIL, SEED_FASTENER))
     xp, r = unev.rail_profiles(3, 400.0, 0.05, seed=12)
