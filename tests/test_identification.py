@@ -118,7 +118,9 @@ def test_ga_identification_is_seeded_and_multimodal():
 @pytest.mark.slow
 @pytest.mark.validation
 def test_validation_report_seed000():
-    """validation/lumped_seed000.py runs (seeded GA, about a minute) and reproduces the seed's m1 to 5 %."""
+    """validation/lumped_seed000.py runs (seeded GA, a few minutes) and reproduces the seed's m1 to 5 %; the
+    lowest-mode reading puts f1 just above 69 Hz and leaves m1 undetermined, no reading gives both, and Fig. 27
+    is reported as not reproducible from the data given (docs/theory.md §11)."""
     import importlib.util
     from pathlib import Path
 
@@ -128,5 +130,10 @@ def test_validation_report_seed000():
     spec.loader.exec_module(mod)
     rows = mod.report()
     assert all(len(r) == 4 for r in rows)
-    m1 = dict((r[0], r) for r in rows)["Table 1: primary mass m1 [kg]"]
-    assert m1[2] == pytest.approx(SEED000_M1, rel=0.05)
+    by = dict((r[0], r) for r in rows)
+    assert by["Table 1: primary mass m1 [kg]"][2] == pytest.approx(SEED000_M1, rel=0.05)
+    assert 69.0 < by["Table 1, lowest-mode reading: f1 [Hz]"][2] < 69.5
+    assert by["Table 1, lowest-mode reading: m1 [kg]"][2] == "undetermined"
+    assert by["Table 1: one reading giving both m1 and f_km"][2] == "none"
+    fig27 = by["Fig. 27: CiL(final) / CiL(initial), paper's parameters"]
+    assert fig27[2] == "not reproducible" and "78.8 Hz differs from the 65.5 Hz" in fig27[3]

@@ -123,9 +123,9 @@ def format_table(rows) -> str:
         lines.append(f"{r['junction']:8} {r['rails']:9} {r['mode']:4} {r['symmetry']:3} {order:5d} "
                      f"{r['f']:9.3f} {100 * r['zeta']:6.2f}% {r['f_quad']:9.3f} {100 * r['zeta_quad']:6.2f}% "
                      f"{phys:>15} {seed:>9}")
-    lines.append("docs/theory.md §3.5b values are for the floor without rails (compare the 'decoupled' rows); it states that "
-                 "the rails move them by <= 0.1 Hz (S1, A1) and ~0.5 Hz (S2). 'seed §5.4' is the seed's label for the "
-                 "mode of that order. AAA: rational approximation of the sweep; quad: local quadratic fit of 1/H "
+    lines.append("docs/theory.md §3.5b values are for the floor without rails (compare the 'decoupled' rows); "
+                 "it states that the rails move them by <= 0.1 Hz (S1, A1) and ~0.5 Hz (S2). 'seed §5.4' is the "
+                 "seed's label for the mode of that order. AAA: rational approximation of the sweep; quad: local quadratic fit of 1/H "
                  "(biased near the strongly damped pole beside S2).")
     return "\n".join(lines)
 
@@ -142,7 +142,8 @@ def verdict(rows) -> str:
     elif seq == "ASA":
         what = "The 2.5D model supports seed 003 §5.4 (antisymmetric, symmetric, antisymmetric)."
     else:
-        what = f"The 2.5D model gives the order {seq!r}, which matches neither docs/theory.md §3.5b nor seed 003 §5.4."
+        what = (f"The 2.5D model gives the order {seq!r}, which matches neither docs/theory.md §3.5b nor "
+                "seed 003 §5.4.")
     return (f"Symmetry order of the first three modes (rigid junction, seed rails): {' '.join(order[:3])}. {what} "
             f"Floor modes in 25-35 Hz (where the seed's absorbers are tuned): {', '.join(band) or 'none'}.")
 

@@ -1,8 +1,11 @@
 """Seeds 000, 001 and 002 (the lumped-DVA cases): each seed's reported numbers beside ours.
 
-Run ``python validation/lumped.py [--seed 000|001|002] [--quick]``. Each seed's script
+Run ``python validation/lumped.py [--seed 000|001|002] [--quick] [--spread [N]]``. Each seed's script
 (``validation/lumped_seed00N.py``) explains its modelling choices and every difference; nothing is tuned
-toward a paper number. ``--quick`` runs the GA-based rows with a small seeded GA (the full ones take ~1-2 min).
+toward a paper number. Where a paper leaves an input open, the rows say that the value depends on it, and
+how much where the package can measure it. ``--quick`` runs the GA-based rows with a small seeded GA (the
+full ones take ~1-2 min); ``--spread`` adds seed 001's harvested-power spread over N inertia sets (default
+60, about 8 s per set).
 """
 from __future__ import annotations
 
@@ -41,6 +44,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", choices=sorted(SEEDS), action="append", help="seed(s) to report (default: all)")
     ap.add_argument("--quick", action="store_true", help="small GA for the optimisation rows")
+    ap.add_argument("--spread", nargs="?", type=int, const=60, default=None, metavar="N",
+                    help="seed 001: sample the harvested power over N inertia sets (default 60)")
     args = ap.parse_args(argv)
     for seed in args.seed or sorted(SEEDS):
         mod = _load(seed)
@@ -48,6 +53,8 @@ def main(argv=None) -> int:
         kwargs = {}
         if args.quick and seed in ("000", "002"):
             kwargs = dict(ga_population=16, ga_generations=12)
+        if seed == "001":
+            kwargs = dict(spread_sets=args.spread)
         rows = mod.report(**kwargs)
         print(f"\n== seed {seed}: {SEEDS[seed]} ({time.perf_counter() - t0:.1f} s) ==")
         print(format_rows(rows))

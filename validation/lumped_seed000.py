@@ -6,6 +6,13 @@ impulse unstated, so the optimisation rows are compared as ratios and trends; th
 ``optim.impact_absorber`` (a = 1 N, band 0.8-1.2 f_R, stops K = 1e4 N/m, C = 10 N s/m, clearance 0.15 m).
 With a = 1 N and 0.15 m clearance the Fig. 2 masses never reach the stops, so that case is effectively a
 pair of linear absorbers; the three-mass case (clearance a GA variable) does impact.
+
+Identification (Table 1): the paper does not write its model out. Read as the chain ground-k1-m1-kA-(mA+M)
+with the measured frequency taken from the absorber-dominated mode, it reproduces the paper's m1 (35.3 vs
+34.4 kg) but not f_km; read with the lowest mode, it puts f1 near f_km (just above the 69 Hz measured at
+M = 0) but leaves m1 undetermined. No single reading gives both m1 and f_km = 65.5 Hz; the rows say so.
+Fig. 27 (two absorbers on the pump) cannot be reproduced from the data given: that run states no m1, band or
+force level, and its f_Km = 78.8 Hz differs from the 65.5 Hz identified.
 """
 from __future__ import annotations
 
@@ -46,9 +53,17 @@ FIG16_17 = ((5.0, 0.136, 0.0578), (3.0, 0.393, 0.0716))
 
 
 def _identification_rows(seed: int, ga: tuple[int, int]) -> list:
+    """Table 1 identification under the two readings of the seed's model (``identification`` module docstring).
+
+    The absorber-dominated reading reproduces the paper's m1 but not its f_km; the lowest-mode reading puts
+    f1 near the paper's f_km but leaves m1 undetermined. No single reading gives both.
+    """
     rows = []
     r = identify_primary(SEED000_TABLE1_MASS, SEED000_TABLE1_FREQUENCY, seed=seed)
     r2 = identify_primary(SEED000_TABLE1_MASS, SEED000_TABLE1_FREQUENCY, seed=seed, criterion="l2")
+    lo = identify_primary(SEED000_TABLE1_MASS, SEED000_TABLE1_FREQUENCY, seed=seed, branch="lowest")
+    lo_m = identify_primary(SEED000_TABLE1_MASS, SEED000_TABLE1_FREQUENCY, seed=seed, branch="lowest",
+                            fixed={"m1": SEED000_M1})
     k1 = SEED000_M1 * (2 * math.pi * SEED000_F1) ** 2
     at = identify_primary(SEED000_TABLE1_MASS, SEED000_TABLE1_FREQUENCY, fixed={"m1": SEED000_M1, "k1": k1})
     g = identify_primary_ga(SEED000_TABLE1_MASS, SEED000_TABLE1_FREQUENCY, seed=seed, population=ga[0],
@@ -57,14 +72,23 @@ def _identification_rows(seed: int, ga: tuple[int, int]) -> list:
             "the valley is flat in m1 (least squares: %.1f kg)" % r2.m1)
     rows.append(("Table 1: primary mass m1 [kg]", SEED000_M1, round(r.m1, 2), note))
     rows.append(("Table 1: primary frequency f_km [Hz]", SEED000_F1, round(r.f1, 2),
-                 "not reproduced: with the seed's (m1, f_km) the best (mA, kA) give F_c = %.2f Hz vs ours "
-                 "%.2f Hz; the lowest-mode reading cannot give 69 Hz at M = 0 above 65.5 Hz" % (at.objective,
-                                                                                             r.objective)))
+                 "absorber-dominated reading (the one that gives m1); with the paper's (m1, f_km) the best "
+                 f"(mA, kA) give F_c = {at.objective:.2f} Hz vs ours {r.objective:.2f} Hz"))
+    rows.append(("Table 1, lowest-mode reading: f1 [Hz]", SEED000_F1, round(lo.f1, 3),
+                 f"F_c = {lo.objective:.2f} Hz; the lowest mode lies below f1, so matching the 69 Hz measured at "
+                 "M = 0 needs f1 > 69 Hz: 65.5 Hz itself is out of reach, but this is the reading that puts f1 "
+                 "near it"))
+    rows.append(("Table 1, lowest-mode reading: m1 [kg]", SEED000_M1, "undetermined",
+                 f"F_c is flat in m1: {lo.objective:.2f} Hz at the search bound m1 = {lo.m1:.0f} kg, "
+                 f"{lo_m.objective:.2f} Hz with m1 = {SEED000_M1} kg (f1 {lo_m.f1:.2f} Hz)"))
+    rows.append(("Table 1: one reading giving both m1 and f_km", "(34.4, 65.5)", "none",
+                 "m1 comes from the absorber-dominated reading, f_km from the lowest-mode one; the paper does not "
+                 "write its model out"))
     rows.append(("Table 1: absorber mA [kg], fA [Hz]", "not given", (round(r.m_a, 3), round(r.f_a, 2)), ""))
     rows.append(("Table 1: F_c at the optimum [Hz]", "not given", round(r.objective, 3),
                  "residuals " + ", ".join(f"{d:+.2f}" for d in r.residuals)))
     rows.append(("Table 1 by the GA: m1 [kg], f1 [Hz]", (SEED000_M1, SEED000_F1), (round(g.m1, 2), round(g.f1, 2)),
-                 f"optim.ga {ga[0]} x {ga[1]}, seed {seed}; F_c = {g.objective:.3f} Hz"))
+                 f"optim.ga {ga[0]} x {ga[1]}, seed {seed}, absorber-dominated reading; F_c = {g.objective:.3f} Hz"))
     return rows
 
 
@@ -98,9 +122,11 @@ def _fig27_rows(seed: int, ga: tuple[int, int]) -> list:
                         (LinearAbsorber.from_frequency(ma, fk, da), LinearAbsorber.from_frequency(ma2, fk2, da2)))
         cil.append(np.abs(ps.receptance(f)).max())
     rows.append(("Fig. 27: CiL(final) / CiL(initial), paper's parameters", round(FIG27[1][-1] / FIG27[0][-1], 3),
-                 round(cil[1] / cil[0], 3),
-                 "Eq. 7, band 49-51 Hz, m1 = 34.4 kg assumed; not reproduced: in our reading the paper's final "
-                 "absorbers (50.7, 47.5 Hz, D ~ 1e-5) put coupled resonances inside the band. LA, La2 not modelled"))
+                 "not reproducible",
+                 "cannot be reproduced from the data given: the run states no m1, no band and no force level, and "
+                 f"its f_Km = {FIG27[0][0]} Hz differs from the {SEED000_F1} Hz identified from Table 1. For "
+                 f"illustration only, with m1 = {SEED000_M1} kg and a 49-51 Hz band assumed, Eq. 7 gives "
+                 f"{cil[1] / cil[0]:.3f}; LA, La2 not modelled"))
     prob = PumpAbsorberProblem(Primary.from_frequency(SEED000_M1, 78.8, 1e-5))
     r = prob.solve(seed=seed, population=ga[0], generations=ga[1])
     bare = np.abs(PumpSystem(prob.primary).receptance(f)).max()

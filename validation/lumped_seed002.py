@@ -2,6 +2,13 @@
 
 ``report()`` returns rows (quantity, paper, ours, note); ``python validation/lumped_seed002.py`` prints
 them. The GA runs are seeded (seed 1), 50 x 150 by default (about 10 s per mass on one core).
+
+The DVA stiffness. Tables 8 and 9 print k_d = 1.06e5 N/m. In this model that value reproduces Table 8
+(J = 0.83 / 0.70 / 0.58 at l_d = 0.5 / 1 / 1.5 m against the paper's 0.74 / 0.70 / 0.65), while 1.06e6
+matches the tuning of every Table 7 row (4.05 Hz) and the split peaks of Fig. 7 (3.4 / 4.6 Hz). The package
+keeps 1.06e6 (``BolterDVA``) but does not call 1.06e5 a plain slip, and the Table 8 comparison is reported as
+undetermined: J1 = 0.65 with 1.06e6 needs a mode-1 damping ratio of about 0.07, about twelve times what Table 3's
+dampings give (0.0058). The report computes these numbers; nothing is tuned to them.
 """
 from __future__ import annotations
 
@@ -25,6 +32,34 @@ def _fit_note() -> str:
             "Table 3 ranges (frequencies hardly depend on l_b3, l_b4)")
 
 
+def _modal_damping_1(miner) -> float:
+    """Damping ratio of the lowest complex mode of the 5-DOF model (state-space eigenvalues)."""
+    from scipy.linalg import eig
+
+    M, C, K = miner.mass, miner.damping, miner.stiffness
+    lam = eig(np.block([[np.zeros((5, 5)), np.eye(5)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]]))[0]
+    lam = lam[lam.imag > 0]
+    l1 = lam[np.argmin(np.abs(lam))]
+    return float(-l1.real / abs(l1))
+
+
+_DAMPINGS = ("c_by1", "c_by2", "c_bx", "c_c1", "c_c2")
+
+
+def _damping_for_j1(miner, j1_target: float, l_d: float, k_d: float = 1.06e6, c_d: float = 5.38e3):
+    """Factor s on every Table 3 damping at which the Table 9 DVA (k_d, c_d, 1638 kg) gives J1 = ``j1_target``,
+    and the mode-1 damping ratio it implies. A diagnostic of what the paper's J would need; the model keeps
+    Table 3's dampings."""
+    from scipy.optimize import brentq
+
+    def j1(s):
+        m = miner.with_(**{n: getattr(miner, n) * s for n in _DAMPINGS})
+        return BolterObjective(m, 1638.0, l_d).indices(np.log10([[k_d, c_d]]))[0, 0] - j1_target
+
+    s = brentq(j1, 1.0, 100.0, xtol=1e-6)
+    return s, _modal_damping_1(miner.with_(**{n: getattr(miner, n) * s for n in _DAMPINGS}))
+
+
 def _split_peaks(miner, dva) -> np.ndarray:
     from dva_coupling.lumped.bolter_miner import frf, output_selector
 
@@ -44,13 +79,7 @@ def report(ga_population: int = 50, ga_generations: int = 150, seed: int = 1) ->
                      _fit_note() if i == 0 else f"{100 * (o / p - 1):+.1f} %"))
 
     # modal damping of mode 1 and the equivalent SDOF: the scale of every J below
-    from scipy.linalg import eig
-
-    M, C, K = miner.mass, miner.damping, miner.stiffness
-    lam = eig(np.block([[np.zeros((5, 5)), np.eye(5)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]]))[0]
-    lam = lam[lam.imag > 0]
-    l1 = lam[np.argmin(np.abs(lam))]
-    zeta1 = float(-l1.real / abs(l1))
+    zeta1 = _modal_damping_1(miner)
     _, phi = miner.modes()
     m_eq = float(1.0 / (BolterDVA().coupling(miner)[:5] @ phi[:, 0]) ** 2)
     rows.append(("modal damping ratio of mode 1 [-]", "not given", round(zeta1, 5),
@@ -82,16 +111,24 @@ def report(ga_population: int = 50, ga_generations: int = 150, seed: int = 1) ->
     for l_d, j1_p, j2_p in TABLE8:
         obj = BolterObjective(miner, 1638.0, l_d)
         j_print = obj.indices(np.log10([[1.06e5, 5.38e3]]))[0]
-        j_fix = obj.indices(np.log10([[1.06e6, 5.38e3]]))[0]
-        rows.append((f"Table 8 l_d={l_d}: J1, J2", (j1_p, j2_p), (round(float(j_fix[0]), 3), round(float(j_fix[1]), 3)),
-                     f"k_d = 1.06e6 (Table 9's 1.06e5 read as a slip: it tunes to 1.28 Hz; with 1.06e5: "
-                     f"{j_print[0]:.3f}, {j_print[1]:.3f})"))
+        j_kept = obj.indices(np.log10([[1.06e6, 5.38e3]]))[0]
+        rows.append((f"Table 8 l_d={l_d}: J1, J2", (j1_p, j2_p), "undetermined",
+                     f"with k_d = 1.06e5 as printed: {j_print[0]:.3f}, {j_print[1]:.3f} (J = {j_print.mean():.2f}); "
+                     f"with the kept 1.06e6: {j_kept[0]:.3f}, {j_kept[1]:.3f}; the printed value fits Table 8, "
+                     "1.06e6 fits Table 7's tuning and Fig. 7"))
+    s_need, z_need = _damping_for_j1(miner, TABLE8[-1][1], l_d=TABLE8[-1][0])
+    rows.append((f"Table 8 l_d={TABLE8[-1][0]}: mode-1 damping ratio that J1 = {TABLE8[-1][1]} needs (k_d = 1.06e6)",
+                 "not given", round(z_need, 3),
+                 f"all Table 3 dampings x {s_need:.1f} (Table 3 itself gives zeta1 = {zeta1:.4f}): the paper's J "
+                 "with the kept k_d would need a primary damping the paper does not give, so the J comparison "
+                 "stays undetermined"))
 
     dva = BolterDVA()
     for kd, label in ((1.06e6, "k_d = 1.06e6"), (1.06e5, "k_d = 1.06e5 as printed")):
         rows.append((f"Fig. 7 peaks of H_F->(th_c2-th_c1) with the Table 9 DVA, {label} [Hz]", (3.4, 4.6),
                      tuple(round(float(x), 2) for x in _split_peaks(miner, dva.with_(stiffness=kd))),
-                     "local maxima below 10 Hz; the split 3.4/4.6 Hz supports reading Table 9 as 1.06e6"))
+                     "local maxima below 10 Hz; the split 3.4/4.6 Hz supports 1.06e6 (kept), while Table 8's J "
+                     "favours the printed 1.06e5"))
     lin = acceleration_reductions(miner, dva, CuttingLoad(), end_stop=False, dt=1e-4)
     stop = acceleration_reductions(miner, dva, CuttingLoad(), end_stop=True, dt=1e-5)
     note_lin = ("synthetic seeded load (CuttingLoad(): 1e5 N m RMS in 0.5-8 Hz + 5e4 N m RMS at 22.8-23.8 Hz; the "
