@@ -5,6 +5,8 @@ tens of absorbers), where an in-register Gaussian elimination beats a LAPACK cal
 """
 from __future__ import annotations
 
+import numpy as np
+
 from pip_tunnel.config import njit
 
 
@@ -72,3 +74,85 @@ def _coupled_kernel(h, kstar, z0, z, status):
         for i in range(n_a):
             for c in range(n_rhs):
                 z[w, i, c] = b[i, c] if status[w] == 0 else 0.0
+
+
+@njit
+def _energy_realisation_kernel(h, kstar, z0, c0, b, p, out, status):
+    """Energy per frequency of the strip with absorbers, one realisation.
+
+    e[w] = c0[w] + 2 Re(b[w]ᴴ f) + fᴴ p[w] f,  f = kstar[w] ⊙ (I − h[w] diag(kstar[w]))⁻¹ z0[w].
+
+    h, p : complex128 (n_w, n_a, n_a); kstar, z0, b : complex128 (n_w, n_a); c0 : float64 (n_w,);
+    out : float64 (n_w,); status : int64 (n_w,) (1: singular).
+    """
+    n_w, n_a = kstar.shape
+    a = np.empty((n_a, n_a), np.complex128)
+    x = np.empty((n_a, 1), np.complex128)
+    for w in range(n_w):
+        for i in range(n_a):
+            for j in range(n_a):
+                a[i, j] = -h[w, i, j] * kstar[w, j]
+            a[i, i] += 1.0
+            x[i, 0] = z0[w, i]
+        status[w] = _lu_solve(a, x)
+        e = c0[w]
+        if status[w] == 0:
+            for i in range(n_a):
+                x[i, 0] *= kstar[w, i]
+            cross = 0j
+            quad = 0j
+            for i in range(n_a):
+                cross += np.conj(b[w, i]) * x[i, 0]
+                s = 0j
+                for j in range(n_a):
+                    s += p[w, i, j] * x[j, 0]
+                quad += np.conj(x[i, 0]) * s
+            e += 2.0 * cross.real + quad.real
+        out[w] = e
+
+
+@njit
+def _energy_expected_kernel(h, kstar, c0, xm, p, czz, out, status):
+    """Expected energy per frequency of the strip with absorbers over the random profiles.
+
+    e[w] = c0[w] + 2 Re tr(D X[w]) + Re tr(Dᴴ p[w] D czz[w]),  D = diag(kstar) (I − h diag(kstar))⁻¹,
+    with X = E[z⁰ s⁰ᴴ] W A and czz = E[z⁰ z⁰ᴴ] (docs/theory.md §7, absorber stage).
+
+    h, xm, p, czz : complex128 (n_w, n_a, n_a); kstar : complex128 (n_w, n_a); c0 : float64 (n_w,).
+    """
+    n_w, n_a = kstar.shape
+    a = np.empty((n_a, n_a), np.complex128)
+    d = np.empty((n_a, n_a), np.complex128)
+    pd = np.empty((n_a, n_a), np.complex128)
+    for w in range(n_w):
+        for i in range(n_a):
+            for j in range(n_a):
+                a[i, j] = -h[w, i, j] * kstar[w, j]
+                d[i, j] = 0.0
+            a[i, i] += 1.0
+            d[i, i] = 1.0
+        status[w] = _lu_solve(a, d)
+        e = c0[w]
+        if status[w] == 0:
+            for i in range(n_a):
+                for j in range(n_a):
+                    d[i, j] *= kstar[w, i]
+            cross = 0j
+            for i in range(n_a):
+                for j in range(n_a):
+                    cross += d[i, j] * xm[w, j, i]
+            for i in range(n_a):
+                for j in range(n_a):
+                    s = 0j
+                    for l in range(n_a):
+                        s += p[w, i, l] * d[l, j]
+                    pd[i, j] = s
+            quad = 0j
+            for i in range(n_a):          # tr(Dᴴ PD C) = Σ_ij conj(D_li) PD_lj ... = Σ_{i,j} (DᴴPD)_ij C_ji
+                for j in range(n_a):
+                    s = 0j
+                    for l in range(n_a):
+                        s += np.conj(d[l, i]) * pd[l, j]
+                    quad += s * czz[w, j, i]
+            e += 2.0 * cross.real + quad.real
+        out[w] = e

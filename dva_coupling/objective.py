@@ -1,0 +1,342 @@
+"""The energy objective of the absorber design: E′ radiated upwards with a layout, and the insertion loss.
+
+Built once per case (:func:`dva_coupling.floor_host.precompute_floor_host`); per layout the work is, for each
+fixed-frame frequency ω_m ≤ ω_max, one n_a × n_a complex solve (seed Eq. 29 with K_d*) and a quadratic form:
+with s⁰ the strip field without absorbers, A the strip field per unit absorber force (fixed-frame kernels from
+the absorbers to x_e = 0), f = D z⁰ the absorber forces, D = K* (I − H K*)⁻¹, and W the strip's energy form
+(:mod:`dva_coupling.energy`),
+
+* realisation (the seed's: one random profile per rail):  e_m = s⁰ᴴWs⁰ + 2 Re(bᴴ f) + fᴴ P f,
+  b = AᴴW s⁰, P = AᴴWA;
+* expected over the random profiles (beyond the seed; deterministic): e_m = E[s⁰ᴴWs⁰] + 2 Re tr(D X) +
+  tr(Dᴴ P D C_zz), X = E[z⁰ s⁰ᴴ] W A, C_zz = E[z⁰ z⁰ᴴ] (bins of the moving-frame spectrum uncorrelated, the two
+  rails independent).
+
+Everything that depends only on the geometry (rows' y, spacing, count, x0) — H, P, b or X and C_zz, z⁰ — is
+cached per geometry, so changing an absorber's frequency or damping costs only the per-frequency solves.
+"""
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from pip_tunnel import checks as chk
+from pip_tunnel.lattice import SOIL_PARITY
+from pip_tunnel.moving_frame import MovingFrameGrid
+from pip_tunnel.presets import SEED_CASES, seed_case, seed_case_speed
+from train.bands import third_octave_bands
+
+from ._kernels import _energy_expected_kernel, _energy_realisation_kernel
+from .absorber import as_layout, layout_arrays
+from .coupling import couple, dynamic_stiffness
+from .energy import EnergyResult, Strip, band_energies, insertion_loss
+from .floor_host import precompute_floor_host
+
+__all__ = ["EnergyObjective", "SEED_FLOOR_POINTS", "QUICK"]
+
+#: the seed's 20 candidate floor positions y_i = −4.95 + 0.5 i [m] (seed 003 §5.2)
+SEED_FLOOR_POINTS = tuple(-4.95 + 0.5 * i for i in range(20))
+#: the coarse case for tests and smoke runs: grid, band, floor positions, strip receivers
+QUICK = {"n": 512, "dt": 1.0 / 80.0, "f_max": 35.0, "floor_points": SEED_FLOOR_POINTS[::2], "n_strip": 11}
+#: geometries kept in the per-geometry cache (each ~10 MB for 15 absorbers on the seed grid)
+GEOMETRY_CACHE = 96
+
+
+class EnergyObjective:
+    """Energy radiated through the strip with and without absorber layouts, for one case.
+
+    Parameters
+    ----------
+    model : DoubleDeckTunnel
+    speed : float
+        Train speed [m/s].
+    grid : MovingFrameGrid, optional
+        Pass-by grid (default the seed's, N = 2048, Δt = 1/240 s; ``quick``: :data:`QUICK`).
+    seed : int, optional
+        Profile seed (required for ``excitation="realisation"``).
+    excitation : {"realisation", "expected"}
+        The seed's single random profile per rail, or the expected energy over the random profiles.
+    quick : bool
+        Coarse grid, band and receiver sets (:data:`QUICK`) for tests.
+    train, track_class, strip, floor_points, f_max, tol, progress
+        See :func:`dva_coupling.floor_host.precompute_floor_host` (defaults: the seed's train, FRA class 3,
+        21 receivers on the upper half circle r = 12 m with Δx = 1 m, the 20 seed positions, 80 Hz).
+
+    References
+    ----------
+    Seed 003 §3-§4 (Eqs. 10-31, 37-39) with the corrections of docs/theory.md §10 items 3, 5, 11.
+    """
+
+    def __init__(self, model, speed, *, grid=None, seed=None, excitation="realisation", quick=False, train=None,
+                 track_class=3, strip=None, floor_points=None, f_max=None, tol=1e-4, max_separation=112.0,
+                 max_offset=56.0, progress=None):
+        chk.one_of("excitation", excitation, ("realisation", "expected"))
+        if excitation == "realisation":
+            if seed is None:
+                raise ValueError("EnergyObjective: excitation='realisation' needs a profile seed (a non-negative integer)")
+            seed = chk.integer("seed", seed, 0)
+        speed = chk.positive("speed", speed, "m/s")
+        if grid is None:
+            grid = MovingFrameGrid(QUICK["n"], QUICK["dt"], speed) if quick else MovingFrameGrid.seed(speed)
+        if not isinstance(grid, MovingFrameGrid) or abs(grid.speed - speed) > 1e-12 * speed:
+            raise ValueError(f"grid must be a MovingFrameGrid with speed = {speed} m/s")
+        if strip is None:
+            strip = Strip.upper_half(12.0, QUICK["n_strip"] if quick else 21)
+        if floor_points is None:
+            floor_points = QUICK["floor_points"] if quick else SEED_FLOOR_POINTS
+        f_max = (QUICK["f_max"] if quick else 80.0) if f_max is None else f_max
+        self.model, self.speed, self.excitation, self.seed = model, speed, excitation, seed
+        self.case = precompute_floor_host(model, grid, train=train, strip=strip, floor_points=floor_points,
+                                          excitation=excitation, track_class=track_class, seed=seed or 0,
+                                          f_max=f_max, tol=tol, max_separation=max_separation,
+                                          max_offset=max_offset, progress=progress)
+        c = self.case
+        self._c = c.c                                        # (M, n_θ)
+        self._geo = OrderedDict()
+        self._zcache, self._czz = {}, {}
+        # the strip without absorbers: s⁰ (realisation) and c0 (both), per frequency
+        s = c.strip_resp                                     # (n_exc, n_θ, 6, M, n_ps)
+        if excitation == "realisation":
+            self._s0 = s[0].sum(axis=-1).astype(complex)    # (n_θ, 6, M)
+            self._c0 = np.real(np.einsum("mt,tcm,tcm->m", self._c, self._s0[:, :3], np.conj(self._s0[:, 3:])))
+        else:
+            J, Js = (c.floor_resp.shape[-1] - 1) // 2, (s.shape[-1] - 1) // 2
+            ws = c.weight[:, :, J - Js: J + Js + 1]          # (n_exc, M, n_ps)
+            e = np.einsum("mt,etcmp,etcmp->emp", self._c, s[:, :, :3], np.conj(s[:, :, 3:]))
+            self._c0 = np.real(np.sum(ws * e, axis=(0, 2)))
+        self._pool = None
+
+    # ---- construction --------------------------------------------------------------------------------
+    @classmethod
+    def seed_case(cls, name: str, *, seed=None, quick: bool = False, excitation: str = "realisation", **kwargs):
+        """The seed's §5 setup for case ``name`` ("H20" | "H25" | "S20" | "S25")."""
+        chk.one_of("EnergyObjective.seed_case name", name, tuple(SEED_CASES))
+        return cls(seed_case(name), seed_case_speed(name), seed=seed, quick=quick, excitation=excitation, **kwargs)
+
+    @property
+    def frequency(self) -> np.ndarray:
+        """Fixed-frame frequencies of the energy sums f_m = mΔf, m = 1..M [Hz]."""
+        return self.case.omega / (2.0 * math.pi)
+
+    @property
+    def floor_points(self) -> np.ndarray:
+        return self.case.floor_points
+
+    # ---- geometry caches -----------------------------------------------------------------------------
+    def _sep_index(self, d):
+        sp = self.case.lattice.spec
+        step = sp.separations[1] - sp.separations[0]
+        i = np.rint(np.abs(d) / step).astype(int)
+        if np.any(np.abs(np.abs(d) - i * step) > 1e-6) or np.any(i >= len(sp.separations)):
+            raise ValueError(f"absorber separations must be multiples of {step} m up to {sp.separations[-1]} m "
+                             "(the precomputed kernel grid); rebuild with a finer or longer grid")
+        return i
+
+    def _off_index(self, x):
+        sp = self.case.lattice.spec
+        step = sp.offsets[1] - sp.offsets[0]
+        i = np.rint(np.abs(x) / step).astype(int)
+        if np.any(np.abs(np.abs(x) - i * step) > 1e-6) or np.any(i >= len(sp.offsets)):
+            raise ValueError(f"absorber positions x must be multiples of {step} m within ±{sp.offsets[-1]} m of the "
+                             "receiver section (the precomputed kernel grid)")
+        return i
+
+    def _z0(self, iy, x):
+        """Host displacement without absorbers at (x, floor point iy) per excitation: (n_exc, M) [m s]."""
+        key = (iy, round(float(x), 9))
+        if key not in self._zcache:
+            ph = np.exp(-1j * self.case.k * x)
+            self._zcache[key] = self.case.floor_resp[:, iy] @ ph.astype(np.complex64)
+        return self._zcache[key]
+
+    def _czz_sep(self, ia, ib, d):
+        """C_zz between floor points ia, ib at separation d = x_a − x_b: (M,) (expected excitation)."""
+        key = (ia, ib, round(float(d), 9))
+        if key not in self._czz:
+            c = self.case
+            fa, fb = c.floor_resp[:, ia], c.floor_resp[:, ib]
+            self._czz[key] = np.einsum("emp,emp,emp,p->m", c.weight, fa, np.conj(fb), np.exp(-1j * c.k * d))
+        return self._czz[key]
+
+    def _geometry(self, rows):
+        key = tuple((r.y, r.spacing, r.count, r.x0) for r in rows)
+        g = self._geo.get(key)
+        if g is not None:
+            self._geo.move_to_end(key)
+            return g
+        c = self.case
+        xd, yd, *_ = layout_arrays(rows)
+        iy = np.array([c.floor_index(y) for y in yd])
+        lat = c.lattice
+        M = c.omega.size
+        sep = self._sep_index(xd[:, None] - xd[None, :])
+        H = lat.kernel_ff[iy[:, None], iy[None, :], 1:, sep]          # (n_a, n_a, M)
+        H = np.ascontiguousarray(np.moveaxis(H, -1, 0))
+        off = self._off_index(xd)
+        A = lat.kernel_strip[iy, :, :, 1:, off].astype(complex)         # (n_a, n_θ, 6, M): source at x_d
+        # receiver at 0, source at x_d: offset −x_d; the table holds offsets ≥ 0, parity for the others
+        sign = np.where(xd[:, None] > 0, SOIL_PARITY[None, :], 1)      # (n_a, 6)
+        A = np.moveaxis(A * sign[:, None, :, None], 0, -1)              # (n_θ, 6, M, n_a)
+        A = np.moveaxis(A, 2, 0)                                        # (M, n_θ, 6, n_a)
+        WA = _weights_blocks_m(self._c, A)
+        P = np.einsum("mtca,mtcb->mab", np.conj(A), WA)
+        geo = {"xd": xd, "iy": iy, "H": H, "P": np.ascontiguousarray(P), "A": A,
+               "Gr": np.moveaxis(lat.kernel_rails[iy, :, 1:, off], 0, -1)}  # (2, M, n_a)
+        z0 = np.stack([self._z0(i, x) for i, x in zip(iy, xd)], axis=-1)   # (n_exc, M, n_a)
+        if self.excitation == "realisation":
+            geo["z0"] = np.ascontiguousarray(z0[0].astype(complex))
+            s0 = np.moveaxis(self._s0, -1, 0)                             # (M, n_θ, 6)
+            geo["b"] = np.ascontiguousarray(np.einsum("mtca,mtc->ma", np.conj(WA), s0))
+        else:
+            n_a = xd.size
+            czz = np.empty((M, n_a, n_a), complex)
+            for a in range(n_a):
+                for b in range(n_a):
+                    czz[:, a, b] = self._czz_sep(iy[a], iy[b], xd[a] - xd[b])
+            geo["czz"] = czz
+            # X = E[z⁰ s⁰ᴴ] W A: z⁰ per bin = floor_resp e^{−ik x_d}; s⁰ per bin = strip_resp
+            J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
+            kk = c.k[J - Js: J + Js + 1]
+            X = np.zeros((M, n_a, n_a), complex)
+            sW = np.einsum("etcmp,mtcb->empb", np.conj(c.strip_resp), WA.astype(np.complex64))  # (n_exc, M, n_ps, n_a)
+            for a in range(n_a):
+                za = c.floor_resp[:, iy[a], :, J - Js: J + Js + 1] * np.exp(-1j * kk * xd[a]).astype(np.complex64)
+                X[:, a, :] = np.einsum("emp,emp,empb->mb", c.weight[:, :, J - Js: J + Js + 1], za, sW)
+            geo["X"] = X
+        self._geo[key] = geo
+        while len(self._geo) > GEOMETRY_CACHE:
+            self._geo.popitem(last=False)
+        return geo
+
+    # ---- evaluation ----------------------------------------------------------------------------------
+    def _per_frequency(self, layout) -> np.ndarray:
+        """Energy per fixed-frame frequency m = 1..M with the layout [J], shape (M,)."""
+        rows = as_layout(layout)
+        if any(r.periodic for r in rows):
+            raise ValueError("EnergyObjective takes finite rows (count >= 1)")
+        g = self._geometry(rows)
+        _, _, md, kd, cd, _ = layout_arrays(rows)
+        ks = np.ascontiguousarray(dynamic_stiffness(md, kd, cd, self.case.omega))
+        M = ks.shape[0]
+        out = np.empty(M)
+        status = np.zeros(M, np.int64)
+        if self.excitation == "realisation":
+            _energy_realisation_kernel(g["H"], ks, g["z0"], self._c0, g["b"], g["P"], out, status)
+        else:
+            _energy_expected_kernel(g["H"], ks, self._c0, g["X"], g["P"], g["czz"], out, status)
+        if np.any(status):
+            raise ValueError("EnergyObjective: the host-absorber system is singular at "
+                             f"f = {self.frequency[np.flatnonzero(status)[0]]:.4g} Hz (undamped absorber at an undamped "
+                             "host resonance)")
+        return out
+
+    def energy(self, layout=None) -> float:
+        """E′ [J] with ``layout`` (None: E without absorbers), fixed-frame band 0 < f ≤ f_max."""
+        if layout is None:
+            return float(np.sum(self._c0))
+        return float(np.sum(self._per_frequency(layout)))
+
+    def insertion_loss(self, layout) -> float:
+        """IL = 10 log10(E/E′) [dB] (seed Eq. 37)."""
+        return insertion_loss(self.energy(None), self.energy(layout))
+
+    def insertion_loss_many(self, layouts, *, threads: int = 2) -> np.ndarray:
+        """IL [dB] of each layout, shape (n,); the per-frequency kernels release the GIL, so ``threads``
+        evaluate layouts in parallel (geometry caches are filled serially first)."""
+        layouts = list(layouts)
+        for lay in layouts:
+            self._geometry(as_layout(lay))
+        e0 = self.energy(None)
+        threads = chk.integer("threads", threads, 1, 64)
+        if threads == 1 or len(layouts) < 2:
+            return np.array([insertion_loss(e0, self.energy(lay)) for lay in layouts])
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(max_workers=threads)
+        return np.array(list(self._pool.map(lambda lay: insertion_loss(e0, self.energy(lay)), layouts)))
+
+    def evaluate(self, layout) -> EnergyResult:
+        """E, E′, E(θ), ESD, one-third-octave energies and (realisation) P(t), with and without ``layout``."""
+        rows = as_layout(layout)
+        g = self._geometry(rows)
+        _, _, md, kd, cd, _ = layout_arrays(rows)
+        c, w = self.case, self.case.omega
+        ks = dynamic_stiffness(md, kd, cd, w)
+        df = c.grid.domega / (2 * math.pi)
+        th = np.asarray(c.strip.thetas)
+        wt = c.strip.weights
+        if self.excitation == "realisation":
+            f = ks * couple(g["H"], ks, g["z0"])                         # (M, n_a) absorber forces [N s]
+            s1 = np.moveaxis(self._s0, -1, 0) + np.einsum("mtca,ma->mtc", g["A"], f)
+            s0 = np.moveaxis(self._s0, -1, 0)
+            e0 = np.real(self._c[:, :, None] * s0[:, :, :3] * np.conj(s0[:, :, 3:])).sum(-1)    # (M, n_θ)
+            e1 = np.real(self._c[:, :, None] * s1[:, :, :3] * np.conj(s1[:, :, 3:])).sum(-1)
+            t, p0, p1 = self._power_history(s0, s1)
+        else:
+            e0, e1 = self._expected_by_theta(g, ks)
+            t = p0 = p1 = None
+        bands = third_octave_bands(max(1.0, self.frequency[0]), self.frequency[-1])
+        return EnergyResult(
+            frequency=self.frequency, esd=e0.sum(1) / df, esd_with=e1.sum(1) / df, theta=th,
+            e_theta=e0.sum(0) / wt, e_theta_with=e1.sum(0) / wt, energy=float(e0.sum()), energy_with=float(e1.sum()),
+            bands=bands, band_energy=band_energies(self.frequency, e0.sum(1), bands),
+            band_energy_with=band_energies(self.frequency, e1.sum(1), bands), t=t, power=p0, power_with=p1,
+            excitation=self.excitation)
+
+    def _expected_by_theta(self, g, ks):
+        """Expected energy per (m, θ) with and without absorbers (bin sums; for evaluate only)."""
+        c = self.case
+        J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
+        sl = slice(J - Js, J + Js + 1)
+        kk = c.k[sl]
+        ws = c.weight[:, :, sl]
+        s = c.strip_resp.astype(complex)                                  # (n_exc, n_θ, 6, M, n_ps)
+        z = np.stack([c.floor_resp[:, i, :, sl] * np.exp(-1j * kk * x) for i, x in zip(g["iy"], g["xd"])], -1)
+        # bins outside the soil window reach the absorbers but not the strip directly: include them in z
+        zfull = np.stack([c.floor_resp[:, i] * np.exp(-1j * c.k * x) for i, x in zip(g["iy"], g["xd"])], -1)
+        e0 = np.einsum("emp,mt,etcmp,etcmp->mt", ws, self._c, s[:, :, :3], np.conj(s[:, :, 3:])).real
+        M = c.omega.size
+        D = ks[:, :, None] * np.linalg.solve(np.eye(ks.shape[1])[None] - g["H"] * ks[:, None, :],
+                                             np.broadcast_to(np.eye(ks.shape[1]), g["H"].shape))
+        f_in = np.einsum("mab,empb->empa", D, z)                         # absorber forces per bin, soil window
+        f_all = np.einsum("mab,empb->empa", D, zfull)
+        s1 = s + np.einsum("mtca,empa->etcmp", g["A"], f_in)
+        e1 = np.einsum("emp,mt,etcmp,etcmp->mt", ws, self._c, s1[:, :, :3], np.conj(s1[:, :, 3:])).real
+        # bins outside the soil window: only the absorbers' field reaches the strip
+        out = np.ones(c.k.size, bool)
+        out[sl] = False
+        if np.any(out):
+            sa = np.einsum("mtca,empa->etcmp", g["A"], f_all[:, :, out])
+            e1 = e1 + np.einsum("emp,mt,etcmp,etcmp->mt", c.weight[:, :, out], self._c, sa[:, :, :3],
+                                np.conj(sa[:, :, 3:])).real
+        assert e1.shape == (M, len(c.strip.thetas))
+        return e0, e1
+
+    def _power_history(self, s0, s1):
+        """P(t) = r Δx Σ_θ w_θ v·τ [W] without and with absorbers on the grid's time axis (seed Eq. 38)."""
+        c = self.case
+        g = c.grid
+        n = g.n
+
+        def hist(spec_m):                                                  # (M, ...) positive m -> real history
+            full = np.zeros((n,) + spec_m.shape[1:], complex)
+            full[n // 2 + 1: n // 2 + 1 + spec_m.shape[0]] = spec_m
+            full[n // 2 - 1: n // 2 - 1 - spec_m.shape[0]: -1] = np.conj(spec_m)
+            return np.real(g.history(full, axis=0))
+
+        out = []
+        for s in (s0, s1):
+            v = hist(1j * c.omega[:, None, None] * s[:, :, :3])
+            tr = hist(s[:, :, 3:])
+            out.append(-c.strip.radius * c.strip.length * np.einsum("ntc,ntc,t->n", v, tr, c.strip.weights))
+        return g.t, out[0], out[1]
+
+
+def _weights_blocks_m(c, A):
+    """W A per frequency for A (M, n_θ, 6, n_a) and strip weights c (M, n_θ)."""
+    out = np.empty_like(A)
+    out[:, :, :3] = 0.5 * np.conj(c)[:, :, None, None] * A[:, :, 3:]
+    out[:, :, 3:] = 0.5 * c[:, :, None, None] * A[:, :, :3]
+    return out
