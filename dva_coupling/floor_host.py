@@ -118,7 +118,7 @@ def precompute_floor_host(model, grid: MovingFrameGrid, *, train: Train | None =
                           floor_points, excitation: str = "expected", track_class: int = 3, seed: int = 1,
                           f_max: float = 80.0, tol: float = 1e-4, separation_step: float = 0.5,
                           max_separation: float = 112.0, offset_step: float = 0.25, max_offset: float = 56.0,
-                          progress=None) -> FloorHostCase:
+                          lattice: LatticeGreens | None = None, progress=None) -> FloorHostCase:
     """Green's functions, forces and anti-diagonal responses of one case (module docstring).
 
     Parameters
@@ -143,6 +143,9 @@ def precompute_floor_host(model, grid: MovingFrameGrid, *, train: Train | None =
         Grids of the fixed-frame kernels [m]: absorber separations and absorber offsets from x_e = 0 must lie
         on them (seed design space: multiples of 0.5 m up to 14 × 8 = 112 m; offsets of an even count fall
         on quarter metres).
+    lattice : LatticeGreens, optional
+        Reuse Green's functions computed for the same model, grid, strip and floor positions (another
+        excitation or profile seed of one case costs only the forces and the anti-diagonal sums).
     progress : callable(str), optional
 
     Returns
@@ -170,10 +173,16 @@ def precompute_floor_host(model, grid: MovingFrameGrid, *, train: Train | None =
     kst = structural_k_window(model, v, wmax, float(np.max(np.abs(grid.k))), tol, ys, ys)
     spec = LatticeSpec(grid, ys, tuple((strip.radius, t) for t in strip.thetas), wmax, 2 * math.pi * f_max, kst,
                        seps, offs, tol=tol)
-    if progress:
-        progress(f"Green's functions on the lattice: {spec.n_struct_rows} k rows, {spec.m_max} fixed-frame "
-                 f"columns to {f_max:g} Hz, {len(ys)} floor positions, {len(strip.thetas)} strip receivers")
-    lat = lattice_greens(model, spec, progress=progress)
+    if lattice is not None:
+        if lattice.spec != spec:
+            raise ValueError("precompute_floor_host: the given lattice was computed for another grid, band, strip, "
+                             "floor positions or kernel grid")
+        lat = lattice
+    else:
+        if progress:
+            progress(f"Green's functions on the lattice: {spec.n_struct_rows} k rows, {spec.m_max} fixed-frame "
+                     f"columns to {f_max:g} Hz, {len(ys)} floor positions, {len(strip.thetas)} strip receivers")
+        lat = lattice_greens(model, spec, progress=progress)
     forces, unev = _forces(model, grid, train, lat, excitation, track_class, seed, wmax)
     if progress:
         progress(f"wheel/rail forces ({excitation}): {time.perf_counter() - t0:.0f} s")

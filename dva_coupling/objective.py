@@ -72,7 +72,7 @@ class EnergyObjective:
 
     def __init__(self, model, speed, *, grid=None, seed=None, excitation="realisation", quick=False, train=None,
                  track_class=3, strip=None, floor_points=None, f_max=None, tol=1e-4, max_separation=112.0,
-                 max_offset=56.0, progress=None):
+                 max_offset=56.0, lattice=None, progress=None):
         chk.one_of("excitation", excitation, ("realisation", "expected"))
         if excitation == "realisation":
             if seed is None:
@@ -92,7 +92,9 @@ class EnergyObjective:
         self.case = precompute_floor_host(model, grid, train=train, strip=strip, floor_points=floor_points,
                                           excitation=excitation, track_class=track_class, seed=seed or 0,
                                           f_max=f_max, tol=tol, max_separation=max_separation,
-                                          max_offset=max_offset, progress=progress)
+                                          max_offset=max_offset, lattice=lattice, progress=progress)
+        self._init_args = dict(grid=grid, train=train, track_class=track_class, strip=strip, floor_points=floor_points,
+                               f_max=f_max, tol=tol, max_separation=max_separation, max_offset=max_offset)
         c = self.case
         self._c = c.c                                        # (M, n_θ)
         self._geo = OrderedDict()
@@ -115,6 +117,11 @@ class EnergyObjective:
         """The seed's §5 setup for case ``name`` ("H20" | "H25" | "S20" | "S25")."""
         chk.one_of("EnergyObjective.seed_case name", name, tuple(SEED_CASES))
         return cls(seed_case(name), seed_case_speed(name), seed=seed, quick=quick, excitation=excitation, **kwargs)
+
+    def with_excitation(self, excitation: str, seed=None) -> "EnergyObjective":
+        """The same case with another excitation or profile seed, reusing the Green's functions."""
+        return EnergyObjective(self.model, self.speed, seed=seed, excitation=excitation,
+                               lattice=self.case.lattice, **self._init_args)
 
     @property
     def frequency(self) -> np.ndarray:

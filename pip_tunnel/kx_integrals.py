@@ -25,6 +25,7 @@ wavenumber integration (e.g. Kausel, *Fundamental Solutions in Elastodynamics*, 
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -240,6 +241,16 @@ def pole_transform(poles, x, a: float, b: float) -> np.ndarray:
     return out
 
 
+@functools.lru_cache(maxsize=16)
+def _trig_table(dk: float, n_k: int, x: tuple, parity: int) -> np.ndarray:
+    """cos(k_j x) (even) or −i sin(k_j x) (odd) on k_j = jΔk, shape (n_k, n_x); cached: one lattice reuses it
+    for every column."""
+    kx = np.outer(dk * np.arange(n_k), np.asarray(x))
+    out = np.cos(kx) if parity > 0 else -1j * np.sin(kx)
+    out.setflags(write=False)
+    return out
+
+
 def kernel_transform(k, f, x, poles=(), residues=None, *, parity: int = 0) -> np.ndarray:
     """h(x) = (1/2π) ∫ f(k) e^{−ikx} dk over the sampled range, near-real poles subtracted and added exactly.
 
@@ -278,7 +289,8 @@ def kernel_transform(k, f, x, poles=(), residues=None, *, parity: int = 0) -> np
     if parity:
         if k[0] != 0.0:
             raise ValueError("kernel_transform with parity needs k[0] = 0")
-        trig = np.cos(np.outer(k, x)) if parity > 0 else -1j * np.sin(np.outer(k, x))
+        n_tab = 256 * (1 + k.size // 256)  # few distinct tables: columns differ in length
+        trig = _trig_table(dk, n_tab, tuple(x.tolist()), parity)[: k.size]
         h = (g * w) @ trig / math.pi
     else:
         h = (g * w) @ np.exp(-1j * np.outer(k, x)) / (2.0 * math.pi)

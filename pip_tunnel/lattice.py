@@ -292,6 +292,7 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
         struct[:, j] = v[:, :2].reshape(-1, m_struct + 1)
         # columns beyond W_n are outside the force band of that row: their values are never read
     kgrid = g.dk * np.arange(J + 1)
+    cheb = chebyshev_nodes(W_i, QS_NODES) if rows_i.size else np.zeros((0, QS_NODES))
     chunks = [range(c, min(c + COLUMNS_PER_CHUNK, m_struct + 1)) for c in range(0, m_struct + 1, COLUMNS_PER_CHUNK)]
     for ic, cols in enumerate(chunks):
         kcols = [m for m in cols if m <= M]
@@ -323,14 +324,17 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
                 strip[:, :, :, jj, mm] = field_[:, :, :2].astype(np.complex64)
                 for i in range(jj.size):
                     buf_so[mm[i]][..., jj[i]] = field_[:, :, 2:, i]
+        if kcols and rows_i.size:  # interpolated rows at this chunk's kernel columns, one call per row
+            wk = g.domega * np.array(kcols, float)
+            for n, j in enumerate(rows_i):
+                vals = np.empty(nodes_i.shape[1:3] + (len(kcols),), complex)
+                pos = wk > 0
+                if pos.any():
+                    vals[..., pos] = barycentric(cheb[n], nodes_i[n][..., :QS_NODES], wk[pos])
+                vals[..., ~pos] = nodes_i[n][..., QS_NODES:QS_NODES + 1]
+                for c_, m in enumerate(kcols):
+                    buf_st[m][:, :, j] = vals[..., c_]
         for m in kcols:
-            for n, j in enumerate(rows_i):  # interpolated rows of this column
-                if m == 0:
-                    buf_st[m][:, :, j] = nodes_i[n][..., QS_NODES]
-                else:
-                    nodes = chebyshev_nodes(W_i[n:n + 1], QS_NODES)[0]
-                    buf_st[m][:, :, j] = barycentric(nodes, nodes_i[n][..., :QS_NODES],
-                                                     np.array([m * g.domega]))[..., 0]
             J_m = int(min(J_soil, math.floor(ksoil[m] / g.dk))) if n_s else -1
             n_refine += _column_kernels(model, spec, m, kgrid, J_m, buf_st[m], buf_so[m][..., : J_m + 1],
                                         sources, structural, soil, kernel_ff, kernel_strip, kernel_rails,

@@ -1,0 +1,27 @@
+"""Plain NumPy twins of the dva_coupling kernels (obviously correct, slow)."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def coupled(h, kstar, z0):
+    """Z = (I − H diag(k*))⁻¹ Z⁰ per frequency."""
+    n_a = kstar.shape[1]
+    return np.stack([np.linalg.solve(np.eye(n_a) - h[w] * kstar[w][None, :], z0[w]) for w in range(h.shape[0])])
+
+
+def energy_realisation(h, kstar, z0, c0, b, p):
+    out = np.empty(h.shape[0])
+    for w in range(h.shape[0]):
+        f = kstar[w] * np.linalg.solve(np.eye(kstar.shape[1]) - h[w] * kstar[w][None, :], z0[w])
+        out[w] = c0[w] + 2 * np.real(np.vdot(b[w], f)) + np.real(np.vdot(f, p[w] @ f))
+    return out
+
+
+def energy_expected(h, kstar, c0, xm, p, czz):
+    out = np.empty(h.shape[0])
+    n_a = kstar.shape[1]
+    for w in range(h.shape[0]):
+        d = np.diag(kstar[w]) @ np.linalg.inv(np.eye(n_a) - h[w] * kstar[w][None, :])
+        out[w] = c0[w] + 2 * np.real(np.trace(d @ xm[w])) + np.real(np.trace(d.conj().T @ p[w] @ d @ czz[w]))
+    return out
