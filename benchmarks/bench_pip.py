@@ -7,6 +7,9 @@ all orders on whole arrays, amortised over the modes) and the allocation of the 
 separately) runs on a 50 × 50 sub-batch and is reported per (k, ω, n) as well. Single-threaded kernel; the
 machine is shared, so take the best of three repeats.
 
+``cavity()``: the public :func:`pip_tunnel.cavity_compliance` (grid kernel, parallel over (k, ω) points) against
+its previous per-mode path, printed as ratios.
+
 Run: ``python benchmarks/bench_pip.py``
 """
 from __future__ import annotations
@@ -62,5 +65,39 @@ def main():
           f">= 20x the twin [{'met' if us_np / us_nb >= 20 else 'NOT met'}]")
 
 
+def _per_mode_cavity(soil, radius, n, k, omega):
+    """The previous public path of cavity_compliance (per-(k, ω, n) gathers + per-mode kernel + checks)."""
+    from pip_tunnel import cavity
+
+    radius, flat, shape, sub, idx = cavity._check_modes(soil, radius, n, k, omega)
+    out = cavity._raw_modes_tables(soil, radius, flat[0], idx, sub[0], sub[1], None, True)
+    return cavity._finish(out, soil, radius, flat[0], flat[1], flat[2], None, -1, shape)
+
+
+def cavity():
+    """cavity_compliance (public) against its previous per-mode path, on a (k, ω) grid × 41 modes and on many
+    small calls (one (k, ω), 41 modes each); ratios only (the machine is shared)."""
+    from pip_tunnel.cavity import cavity_compliance
+
+    a = SEED_TUNNEL.mean_radius
+    n = np.arange(N_MAX + 1)
+    k = np.linspace(-2.0, 2.0, 100)[:, None, None]
+    w = 2 * np.pi * np.linspace(1.0, 100.0, 100)[None, :, None]
+    cavity_compliance(HARD_SOIL, a, n, k[:2], w[:, :2])
+    _per_mode_cavity(HARD_SOIL, a, n, k[:2], w[:, :2])
+    count = k.size * w.size * n.size
+    t_new = best_of(lambda: cavity_compliance(HARD_SOIL, a, n, k, w))
+    t_old = best_of(lambda: _per_mode_cavity(HARD_SOIL, a, n, k, w))
+    print(f"cavity_compliance, 100 x 100 (k, w) x {n.size} modes: {1e6 * t_new / count:.3f} us per (k, w, n) "
+          f"(previous path {1e6 * t_old / count:.3f} us): ratio previous/now = {t_old / t_new:.1f}x")
+    calls = [(float(kk), float(ww)) for kk, ww in zip(k[::10, 0, 0], w[0, ::10, 0])]
+    t_new = best_of(lambda: [cavity_compliance(HARD_SOIL, a, n, kk, ww) for kk, ww in calls])
+    t_old = best_of(lambda: [_per_mode_cavity(HARD_SOIL, a, n, kk, ww) for kk, ww in calls])
+    count = len(calls) * n.size
+    print(f"cavity_compliance, one (k, w) x {n.size} modes per call: {1e6 * t_new / count:.3f} us per (k, w, n) "
+          f"(previous path {1e6 * t_old / count:.3f} us): ratio previous/now = {t_old / t_new:.1f}x")
+
+
 if __name__ == "__main__":
     main()
+    cavity()

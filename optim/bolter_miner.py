@@ -90,6 +90,7 @@ def optimise_dva(miner: BolterMiner, mass: float, l_d: float = 1.5, *, seed: int
     bounds : (2, 2) array or None  log10 bounds of (k_d, c_d); None: ``DEFAULT_LOG_BOUNDS``
     **ga_kwargs : passed to :func:`optim.ga.minimize` (runner, progress, checkpoint, ...)
     """
+    seed = chk.seed("seed", seed)
     obj = BolterObjective(miner, mass, l_d, kinematics=kinematics)
     b = DEFAULT_LOG_BOUNDS if bounds is None else bounds
     res = minimize(obj, b, seed=seed, population=population, generations=generations, **ga_kwargs)

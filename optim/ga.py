@@ -283,9 +283,7 @@ def minimize(
         i = int(np.flatnonzero(~(lo < hi))[0])
         raise ValueError(f"bounds must have low < high in every row; row {i} is [{lo[i]}, {hi[i]}]")
     n_var = lo.size
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise ValueError(f"seed must be an integer, got {seed!r}")
-    seed = int(seed)
+    seed = chk.seed("seed", seed)
     population = chk.integer("population", population, 2, None)
     generations = chk.integer("generations", generations, 0, None)
     crossover_rate = chk.in_range("crossover_rate", crossover_rate, 0.0, 1.0)

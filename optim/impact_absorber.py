@@ -193,6 +193,7 @@ class ImpactAbsorberProblem:
 
     def solve(self, *, seed: int, population: int = 30, generations: int = 40, **ga_kwargs) -> GAResult:
         """Run :func:`optim.ga.minimize` on this problem."""
+        seed = chk.seed("seed", seed)
         return minimize(self, self.bounds, seed=seed, population=population, generations=generations, **ga_kwargs)
 
 

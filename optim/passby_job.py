@@ -44,7 +44,7 @@ class PassbyConfig:
 
     def __post_init__(self):
         chk.one_of("PassbyConfig.case", self.case, ("H20", "H25", "S20", "S25"))
-        chk.integer("PassbyConfig.seed", self.seed, 0)
+        chk.seed("PassbyConfig.seed", self.seed)
         chk.integer("PassbyConfig.track_class", self.track_class, 1, 6)
 
 

@@ -13,6 +13,7 @@ from . import presets
 from .cavity import cavity_compliance, cavity_field, cavity_stiffness, solid_cylinder_field, solid_cylinder_stiffness
 from .double_deck import DoubleDeckTunnel
 from .floor import Floor, floor_strip
+from .flux import cylinder_energy, cylinder_energy_density, cylinder_power
 from .fullspace import fullspace_cylindrical, fullspace_greens
 from .greens import GreensResult
 from .junction import junction_angles, junction_compliance
@@ -21,13 +22,14 @@ from .moving_frame import MovingFrameGrid
 from .moving_greens import MovingFrameGreens, moving_frame_greens
 from .pip import N_MODES_MAX, N_MODES_SHELL, PipTunnel
 from .shell import shell_stiffness
-from .track import Fastener, Rail, Track
+from .track import Fastener, Rail, Track, kelvin_receptance
 
 __all__ = [
-    "presets", "Soil", "Tunnel", "Floor", "Rail", "Fastener", "Track",
+    "presets", "Soil", "Tunnel", "Floor", "Rail", "Fastener", "Track", "kelvin_receptance",
     "fullspace_greens", "fullspace_cylindrical",
     "cavity_compliance", "cavity_stiffness", "cavity_field", "solid_cylinder_stiffness", "solid_cylinder_field",
     "shell_stiffness", "PipTunnel", "N_MODES_MAX", "N_MODES_SHELL",
     "floor_strip", "junction_angles", "junction_compliance", "DoubleDeckTunnel", "GreensResult",
     "MovingFrameGrid", "MovingFrameGreens", "moving_frame_greens",
+    "cylinder_power", "cylinder_energy_density", "cylinder_energy",
 ]

@@ -9,6 +9,8 @@ small matrices; scratch is allocated once per point.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import numba
 
@@ -18,32 +20,78 @@ from ._linalg import matmul, solve_inplace
 from .config import NJIT
 
 
+class PointTables(NamedTuple):
+    """Per-point inputs (P points, M modes)."""
+
+    k: np.ndarray  #: (P,) float  wavenumber [rad/m]
+    w_kin: np.ndarray  #: (P,) float  ω used by the floor kinematics [rad/s]
+    zr: np.ndarray  #: (P,) complex  rail EIk⁴ − mω² [N/m²]
+    kfd: np.ndarray  #: (P,) complex  fastener k_f + iωc_f [N/m²]
+    E: np.ndarray  #: (P,) complex  floor Young's modulus with sgn ω damping [Pa]
+    H: np.ndarray  #: (P, M, 2, 3, 3) complex  ring-mode receptances [m³/N]
+
+
+class JunctionTables(NamedTuple):
+    """The junction lines and their ring-mode series (:mod:`pip_tunnel.junction`)."""
+
+    n_j: int  #: junction ring modes, ≤ M − 1
+    a: float  #: shell radius [m]
+    trig: np.ndarray  #: (2, 2, 4, n_j+1) float
+    tails: np.ndarray  #: (2, 2, 4, 2) float
+    R: np.ndarray  #: (8, 8) float  floor dofs per shell line dofs
+    rigid: bool  #: rigid (True) or pinned junction
+    th_e: np.ndarray  #: (2,) float  junction angles [rad] (for the modal loads of the line loads)
+
+
+class FloorTables(NamedTuple):
+    """Floor strip scalars and the rail/floor point tables."""
+
+    nu: float  #: Poisson ratio [-]
+    rho: float  #: density [kg/m³]
+    hf: float  #: thickness [m]
+    b: float  #: width [m]
+    y_l: np.ndarray  #: (nL,) float  load abscissae: 2 rails, then floor sources [m]
+    y_o: np.ndarray  #: (nO,) float  observation abscissae: 2 rails, then floor receivers [m]
+    src_kind: np.ndarray  #: (nS,) int  0, 1 = rail 1, 2; j ≥ 2 = floor load column j of y_l
+    rec_kind: np.ndarray  #: (nR,) int  0, 1 = rail 1, 2; j ≥ 2 = floor observation row j of y_o
+
+
+class SoilTables(NamedTuple):
+    """Soil receivers (nQ receivers on nRad radii, Ms = n_s_modes + 1 modes)."""
+
+    field: np.ndarray  #: (nRad, P, Ms, 2, 6, 3) complex  soil field per unit wall displacement
+    n_s_modes: int
+    soil_r: np.ndarray  #: (nQ,) int  radius index
+    soil_cos: np.ndarray  #: (nQ, Ms) float  cos(nθ_q)
+    soil_sin: np.ndarray  #: (nQ, Ms) float  sin(nθ_q)
+
+
 @numba.njit(parallel=True, **NJIT)
-def assemble_kernel(k, w_kin, zr, kfd, E, H, n_j, a, trig, tails, R, rigid, nu, rho, hf, b, y_l, y_o,
-                    src_kind, rec_kind, field, n_s_modes, soil_r, soil_cos, soil_sin, th_e,
-                    structural, soil, soil_lines, fline, status):
+def assemble_kernel(pts, junc, flr, sl, structural, soil, soil_lines, fline, status):
     """Solve P points.
 
-    Parameters (shapes; P points, M modes, nL loads = 2 rails + floor sources, nO = 2 rails + floor
-    receivers, nS sources, nR structural receivers, nQ soil receivers, nRad soil radii)
+    The inputs come as NamedTuples of arrays; the outputs are separate arrays written in place (numba 0.68 loses
+    the writes of a ``prange`` loop into arrays held in a tuple argument: they land in copies).
+
+    Parameters (P points, M modes, nL loads = 2 rails + floor sources, nO = 2 rails + floor receivers, nS sources,
+    nR structural receivers, nQ soil receivers, nRad soil radii)
     ----------
-    k, w_kin : (P,) float  wavenumber [rad/m]; ω used by the floor kinematics [rad/s]
-    zr, kfd : (P,) complex  rail EIk⁴ − mω² and fastener k_f + iωc_f [N/m²]
-    E : (P,) complex  floor Young's modulus with sgn ω damping [Pa]
-    H : (P, M, 2, 3, 3) complex  ring-mode receptances [m³/N]; n_j ≤ M − 1 modes for the junction
-    trig : (2, 2, 4, n_j+1) float; tails : (2, 2, 4, 2) float  (pip_tunnel.junction)
-    R : (8, 8) float  floor dofs per shell line dofs; rigid : bool
-    nu, rho, hf, b : floor Poisson ratio, density, thickness, width; y_l (nL,), y_o (nO,) [m]
-    src_kind : (nS,) int  0, 1 = rail 1, 2; j ≥ 2 = floor load column j of y_l
-    rec_kind : (nR,) int  0, 1 = rail 1, 2; j ≥ 2 = floor observation row j of y_o
-    field : (nRad, P, Ms, 2, 6, 3) complex  soil field per unit wall displacement; n_s_modes = Ms − 1
-    soil_r : (nQ,) int radius index; soil_cos, soil_sin : (nQ, Ms) cos(nθ_q), sin(nθ_q)
-    th_e : (2,) float junction angles (for the modal loads of the line loads)
-    structural : (P, nR, nS) complex out [m²/N]; soil : (P, nQ, 6, nS) complex out; status : (P,) int out
+    pts : PointTables
+    junc : JunctionTables
+    flr : FloorTables
+    sl : SoilTables
+    structural : (P, nR, nS) complex out [m²/N]
+    soil : (P, nQ, 6, nS) complex out, or (0, ...) to skip
     soil_lines, fline : (P, nQ, 6, 8), (P, 8, nS) complex out, or shape (0, ...) to skip: the soil field per unit
         junction line load and the line loads per source (soil = soil_lines @ fline), a factorisation that is
         8/nS the size of ``soil`` (used by :func:`pip_tunnel.moving_frame_greens`); ``soil`` may then be (0, ...)
+    status : (P,) int out  0 ok; 1 floor, 2 junction, 3 pinned edge, 4 rails singular
     """
+    k, w_kin, zr, kfd, E, H = pts.k, pts.w_kin, pts.zr, pts.kfd, pts.E, pts.H
+    n_j, a, trig, tails, R, rigid, th_e = junc.n_j, junc.a, junc.trig, junc.tails, junc.R, junc.rigid, junc.th_e
+    nu, rho, hf, b, y_l, y_o = flr.nu, flr.rho, flr.hf, flr.b, flr.y_l, flr.y_o
+    src_kind, rec_kind = flr.src_kind, flr.rec_kind
+    field, n_s_modes, soil_r, soil_cos, soil_sin = sl.field, sl.n_s_modes, sl.soil_r, sl.soil_cos, sl.soil_sin
     P = k.shape[0]
     Rc = R.astype(np.complex128)
     nL = y_l.shape[0]

@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from .config import QS_K_MIN, QS_NODES
+from .track import kelvin_receptance
 
 
 def soil_k_window(model, speed: float, omega_tilde_max: float, r_min: float, tol: float) -> float:
@@ -43,7 +44,7 @@ def structural_k_window(model, speed: float, omega_tilde_max: float, k_nyquist: 
         w = wt + speed * k
         w = np.where(np.abs(w) < 1e-9, 0.0, w)
         r = model.greens(k, w, srcs, recs)
-        kel = 1.0 / (rail.bending_stiffness * k**4 - rail.mass_per_length * w**2 + fast.stiffness + 1j * w * fast.damping)
+        kel = kelvin_receptance(rail, fast, k, w)
         errs = [np.abs(r["rail1", "rail1"] - kel) / np.abs(r["rail1", "rail1"]).max(),
                 np.abs(r["rail2", "rail1"]) / np.abs(r["rail1", "rail1"]).max()]
         errs += [np.abs(r[("floor", y), s]) / np.abs(r[("floor", y), s]).max() for y in floor_points for s in srcs]

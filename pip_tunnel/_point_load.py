@@ -32,6 +32,7 @@ import math
 import numpy as np
 
 from .config import BRANCH_GRADING as _GRADING
+from .flux import cylinder_power
 from .pip import N_MODES_MAX, PipTunnel
 
 __all__ = ["adaptive_gauss", "k_breakpoints", "point_load_frequency", "theta_ring"]
@@ -172,8 +173,8 @@ def point_load_frequency(model: PipTunnel, omega: float, theta0: float, r: float
     def soil_integrand(k):
         G = model.soil_response(k, omega, theta0, r, angles, n_modes=n_soil)[..., 0]  # (k, R + M, 6)
         u, t = G[:, n_out:, :3], G[:, n_out:, 3:]
-        # ∮ Re[t·conj(iωu)] dθ by the trapezoidal rule on the uniform ring (exact for M > 2N)
-        flux = np.real(np.sum(t * np.conj(1j * omega * u), axis=2)).mean(axis=1) * 2.0 * np.pi
+        # −½ Re ∮ t·conj(iωu) r dθ by the trapezoidal rule on the uniform ring (exact for M > 2N)
+        flux = cylinder_power(u, t, omega, r, axis=1, component_axis=2)
         return np.concatenate([G[:, :n_out, 0], G[:, :n_out, 1], flux[:, None],
                                np.abs(u[:, :, 0]).max(axis=1)[:, None]], axis=1)
 
@@ -184,8 +185,8 @@ def point_load_frequency(model: PipTunnel, omega: float, theta0: float, r: float
     c = 2.0 / (2.0 * np.pi)
     u_out = c * np.stack([I_s[:n_out], I_s[n_out:2 * n_out]], axis=1)
     err_out = c * np.stack([E_s[:n_out], E_s[n_out:2 * n_out]], axis=1)
-    p_rad = -0.5 * r * c * I_s[2 * n_out].real
-    err_p_rad = 0.5 * r * c * E_s[2 * n_out]
+    p_rad = c * I_s[2 * n_out].real
+    err_p_rad = c * E_s[2 * n_out]
     mag_end = float(soil_integrand(np.array([k_soil]))[0, -1].real)
     mag_peak = float(np.abs(soil_integrand(np.array([0.0, kp, ks]))[:, -1]).max())
 

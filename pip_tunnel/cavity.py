@@ -67,7 +67,7 @@ from ._cavity_kernel import (  # noqa: F401  (re-exported for pip_tunnel._pip_ke
     _mode_grid_kernel,
     _mode_kernel,
 )
-from .bessel import kv_ratio_orders
+from .bessel import _kv_ratio_kernel, kv_ratio_orders
 from .config import CAVITY_ROUNDING_WARN as _ROUNDING_WARN
 from .config import CAVITY_STATIC_X as _STATIC_X
 
@@ -183,10 +183,13 @@ def _check_modes(soil, radius, n, k, omega, r=None, *, inside=False):
 
 
 def _kv_walk(n, za, zr):
-    """(ρ_n(za), ρ_n(zr), K_n(zr)/K_n(za)) per flat point, ρ_n = K_{n+1}/K_n."""
-    k0a, k0r = special.kve(0, za), special.kve(0, zr)
+    """(ρ_n(za), ρ_n(zr), K_n(zr)/K_n(za)) per flat point, ρ_n = K_{n+1}/K_n (za is zr: the wall only, kve once)."""
+    k0a = special.kve(0, za)
+    k0r = k0a if zr is za else special.kve(0, zr)
+    rho_a0 = special.kve(1, za) / k0a
+    rho_r0 = rho_a0 if zr is za else special.kve(1, zr) / k0r
     rho_a, rho_r, prod = (np.empty(n.shape, complex) for _ in range(3))
-    _kv_ratio_walk(za, zr, n, special.kve(1, za) / k0a, special.kve(1, zr) / k0r, rho_a, rho_r, prod)
+    _kv_ratio_walk(za, zr, n, rho_a0, rho_r0, rho_a, rho_r, prod)
     return rho_a, rho_r, (k0r / k0a) * np.exp(-(zr - za)) * prod
 
 
@@ -206,8 +209,9 @@ def _check_finite(out, what):
 def _raw_modes(soil, radius, n, k, omega, dsign, kind, compliance):
     alpha, beta, kp2, lam, mu = radial_wavenumbers(soil, k, omega, dsign)
     if kind < 0:
-        ra = _kv_walk(n, alpha * radius, alpha * radius)[0]
-        rb = _kv_walk(n, beta * radius, beta * radius)[0]
+        za, zb = alpha * radius, beta * radius
+        ra = _kv_walk(n, za, za)[0]
+        rb = _kv_walk(n, zb, zb)[0]
     else:
         ra = _iv_ratio(n, alpha * radius)
         rb = _iv_ratio(n, beta * radius)
@@ -277,35 +281,112 @@ def _raw_field(soil, radius, n, k, omega, dsign, r, kind):
     return out
 
 
+def _modes_grid(soil, radius, n, k, omega, compliance):
+    """Cavity (K_n) stiffness/compliance on the outer grid of (k, ω) points × the distinct orders n, by the grid
+    kernel (Bessel ratio tables per (k, ω), no per-mode gathers of the inputs), then arranged to the broadcast
+    shape (a reshape when n runs along the last axis alone, the usual ring-mode call; else a gather).
+
+    The kernel path of :class:`~pip_tunnel.PipTunnel`; the same numbers as the per-mode path
+    (:func:`_raw_modes_tables`): same tables, same scalar kernel. Requires ω ≠ 0 and integer n ≥ 0. Returns None
+    when the outer grid would be much larger than the requested points (then the per-mode path is used). Few
+    numpy calls per call: it is also the path of many small calls (one (k, ω) and its ring modes)."""
+    k = chk.finite_array("k", k)
+    shape = chk.broadcast_shape("cavity", n=n, k=k, omega=omega)
+    sub_shape = np.broadcast_shapes(k.shape, omega.shape)
+    nr = n.ravel()
+    ascending = nr.size == 1 or bool(np.all(nr[1:] > nr[:-1]))
+    orders = nr if ascending else np.unique(nr)
+    size = int(np.prod(shape, dtype=np.int64))
+    n_sub = int(np.prod(sub_shape, dtype=np.int64))
+    if size == 0 or n_sub * orders.size > 2 * size + 4096:
+        return None
+    kk = np.ascontiguousarray(np.broadcast_to(k, sub_shape), dtype=float).ravel()
+    ww = np.ascontiguousarray(np.broadcast_to(omega, sub_shape), dtype=float).ravel()
+    alpha, beta, kp2, lam, mu = radial_wavenumbers(soil, kk, ww)
+    n_max = int(orders[-1])
+    # ρ_n = K_{n+1}/K_n at α a and β a in one table (kv_ratio_orders without its argument checks: finite here)
+    z = np.concatenate([alpha, beta]) * radius
+    rat = np.empty((z.size, n_max + 1), dtype=complex)
+    rat[:, 0] = special.kve(1, z) / special.kve(0, z)
+    _kv_ratio_kernel(z, rat)
+    grid = np.empty((n_sub, orders.size, 2, 3, 3), dtype=complex)
+    _mode_grid_kernel(orders.astype(np.int64), kk, alpha, beta, kp2, lam, mu, radius, rat[:n_sub], rat[n_sub:],
+                      -1, compliance, grid)
+    if not np.isfinite(grid).all():
+        _check_finite(grid, "cavity")
+    sub_full = (1,) * (len(shape) - len(sub_shape)) + tuple(sub_shape)
+    if n.ndim >= 1 and n.size == n.shape[-1] and sub_full[-1] == 1 and ascending:
+        # n along the last axis only, ascending (the common ring-mode call): a reshape, no gather
+        nf = kf = wf = None
+        out = grid.reshape(shape + (2, 3, 3))
+    else:
+        sub = np.broadcast_to(np.arange(n_sub).reshape(sub_shape), shape).ravel()
+        nf = np.broadcast_to(n, shape).ravel()
+        out = grid[sub, np.searchsorted(orders, nf)].reshape(shape + (2, 3, 3))
+        kf, wf = kk[sub], ww[sub]
+    # rounding warning, as _finish: a bound over the outer grid first (scalars), the requested points if it fires
+    gap = soil.density * float(np.min(ww * ww)) * abs(1.0 / soil.shear_modulus - 1.0 / soil.p_modulus)
+    bound = 100 * np.finfo(float).eps * (float(np.max(kk * kk)) + (1.0 + n_max) * (n_max / radius) ** 2)
+    if bound > _ROUNDING_WARN * gap:
+        if nf is None:
+            nf = np.broadcast_to(n, shape).ravel()
+            kf = np.repeat(kk, orders.size)
+            wf = np.repeat(ww, orders.size)
+        est = rounding_estimate(soil, radius, nf, kf, wf)
+        if est.max() > _ROUNDING_WARN:
+            i = int(np.argmax(est))
+            warnings.warn(
+                f"cavity: estimated relative rounding error up to {est[i]:.1e} (n={nf[i]}, k={kf[i]:g} rad/m, "
+                f"omega={wf[i]:g} rad/s): the potential basis is ill conditioned as omega -> 0",
+                stacklevel=4,
+            )
+    return out
+
+
 def _evaluate(soil, radius, n, k, omega, r=None, *, kind, compliance=False):
     """Validate, evaluate flat, handle ω = 0 by the static limit, warn on rounding, reshape."""
-    radius, flat, shape, sub, idx = _check_modes(soil, radius, n, k, omega, r, inside=kind > 0)
-    n, k, omega = flat[:3]
-    rr = flat[3] if r is not None else None
-    if kind < 0 and np.all(sub[1] != 0) and n.size and sub[0].size * (n.max() + 1) <= 4 * n.size + 4096:
-        # common case: many modes per (k, ω[, r]) point; tables per point, no static limit needed
-        out = _raw_modes_tables(soil, radius, n, idx, sub[0], sub[1], sub[2] if rr is not None else None,
-                                compliance)
+    try:
+        if kind < 0 and r is None:
+            # fast path (ω ≠ 0 everywhere, integer orders ≥ 0): validation as _check_modes, then the grid kernel
+            radius = chk.positive("radius", radius, "m")
+            nn = np.asarray(n)
+            ww = chk.finite_array("omega", omega)
+            if nn.dtype.kind in "iu" and nn.size and nn.min() >= 0 and ww.size and np.all(ww != 0):
+                out = _modes_grid(soil, radius, nn, k, ww, compliance)
+                if out is not None:
+                    return out
+        radius, flat, shape, sub, idx = _check_modes(soil, radius, n, k, omega, r, inside=kind > 0)
+        n, k, omega = flat[:3]
+        rr = flat[3] if r is not None else None
+        if kind < 0 and np.all(sub[1] != 0) and n.size and sub[0].size * (n.max() + 1) <= 4 * n.size + 4096:
+            # common case: many modes per (k, ω[, r]) point; tables per point, no static limit needed
+            out = _raw_modes_tables(soil, radius, n, idx, sub[0], sub[1], sub[2] if rr is not None else None,
+                                    compliance)
+            return _finish(out, soil, radius, n, k, omega, rr, kind, shape)
+
+        def run(sel, w, dsign):
+            if rr is None:
+                return _raw_modes(soil, radius, n[sel], k[sel], w, dsign, kind, compliance)
+            return _raw_field(soil, radius, n[sel], k[sel], w, dsign, rr[sel], kind)
+
+        dyn = omega != 0
+        out = run(dyn, omega[dyn], None) if np.all(dyn) else None
+        if out is None:
+            out = np.empty((n.size,) + ((2, 3, 3) if rr is None else (2, 6, 3)), dtype=complex)
+            if np.any(dyn):
+                out[dyn] = run(dyn, omega[dyn], None)
+            st = ~dyn
+            # undamped static limit (sgn 0 = 0): K(ω²) is analytic in ω² for k ≠ 0; Richardson on ω² = h, 2h
+            kappa2 = k[st] ** 2 + (n[st] / radius) ** 2
+            h = _STATIC_X * kappa2 * soil.shear_modulus / soil.density
+            zero = np.zeros(h.shape)
+            out[st] = 2.0 * run(st, np.sqrt(h), zero) - run(st, np.sqrt(2.0 * h), zero)
         return _finish(out, soil, radius, n, k, omega, rr, kind, shape)
-
-    def run(sel, w, dsign):
-        if rr is None:
-            return _raw_modes(soil, radius, n[sel], k[sel], w, dsign, kind, compliance)
-        return _raw_field(soil, radius, n[sel], k[sel], w, dsign, rr[sel], kind)
-
-    dyn = omega != 0
-    out = run(dyn, omega[dyn], None) if np.all(dyn) else None
-    if out is None:
-        out = np.empty((n.size,) + ((2, 3, 3) if rr is None else (2, 6, 3)), dtype=complex)
-        if np.any(dyn):
-            out[dyn] = run(dyn, omega[dyn], None)
-        st = ~dyn
-        # undamped static limit (sgn 0 = 0): K(ω²) is analytic in ω² for k ≠ 0; Richardson on ω² = h, 2h
-        kappa2 = k[st] ** 2 + (n[st] / radius) ** 2
-        h = _STATIC_X * kappa2 * soil.shear_modulus / soil.density
-        zero = np.zeros(h.shape)
-        out[st] = 2.0 * run(st, np.sqrt(h), zero) - run(st, np.sqrt(2.0 * h), zero)
-    return _finish(out, soil, radius, n, k, omega, rr, kind, shape)
+    except ZeroDivisionError:
+        # a zero pivot of the 3×3 elimination: the potential basis is exactly singular (ω → 0 with an undamped soil)
+        raise ValueError("cavity: the potential basis is singular at these (n, k, omega) (a zero pivot: omega so "
+                         "small that the P and S potentials coincide); use a larger |omega|, or omega = 0 for the "
+                         "static limit") from None
 
 
 def _finish(out, soil, radius, n, k, omega, rr, kind, shape):

@@ -7,6 +7,8 @@ a kernel.
 from __future__ import annotations
 
 import math
+import numbers
+import os
 from typing import Any
 
 import numpy as np
@@ -16,13 +18,27 @@ def _fmt(value: Any) -> str:
     return repr(value) if not isinstance(value, float) else f"{value!r}"
 
 
+def _is_real_number(value: Any) -> bool:
+    """A real number: Python int/float, numpy integer/floating scalars, 0-d integer/float arrays, any
+    ``numbers.Real``. Not: str or bytes (``float("5e8")`` would accept them), bool (``True`` as a modulus is a bug,
+    not 1.0), complex."""
+    if isinstance(value, (bool, np.bool_)):
+        return False
+    if isinstance(value, numbers.Real):
+        return True
+    return isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf"
+
+
 def finite(name: str, value: Any) -> float:
-    """Return ``value`` as a float, or raise if it is not a finite real number."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite real number, got {_fmt(value)}") from None
-    if isinstance(value, complex) or not math.isfinite(v):
+    """Return ``value`` as a float, or raise if it is not a finite real number.
+
+    Accepted: Python and numpy integers and floats (and 0-d numeric arrays). Rejected, with a ``ValueError``
+    naming ``name``: numeric strings (``"5e8"``), bytes, bools, complex numbers, NaN and ±inf.
+    """
+    if not _is_real_number(value):
+        raise ValueError(f"{name} must be a finite real number, got {_fmt(value)} ({type(value).__name__})")
+    v = float(value)
+    if not math.isfinite(v):
         raise ValueError(f"{name} must be a finite real number, got {_fmt(value)}")
     return v
 
@@ -75,8 +91,33 @@ def integer(name: str, value: Any, lo: int | None = None, hi: int | None = None)
     return v
 
 
+def seed(name: str, value: Any) -> int:
+    """A random seed: a non-negative integer (bool rejected), as an int; checked before ``np.random.SeedSequence``
+    sees it, so that the error names the argument."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ValueError(f"{name} must be a non-negative integer, got {_fmt(value)}")
+    return int(value)
+
+
 def finite_array(name: str, value: Any, *, dtype=float) -> np.ndarray:
-    """Convert to an ndarray and reject NaN or infinite entries."""
+    """Convert to an ndarray and reject NaN or infinite entries.
+
+    Like :func:`finite`, rejects strings, bytes and bools (also inside lists and object arrays) and, for a real
+    ``dtype``, complex values (numpy would drop their imaginary part).
+    """
+    raw = value if isinstance(value, np.ndarray) else None
+    if raw is None:
+        try:
+            raw = np.asarray(value)
+        except (TypeError, ValueError):
+            raw = None
+    if raw is not None:
+        kind = raw.dtype.kind
+        bad = kind in "bUSV" or (kind == "c" and np.dtype(dtype).kind != "c")
+        if kind == "O":
+            bad = any(isinstance(x, (str, bytes, bool, np.bool_)) for x in raw.ravel())
+        if bad:
+            raise ValueError(f"{name} must be an array of {np.dtype(dtype).name}, got {raw.dtype} entries")
     try:
         a = np.asarray(value, dtype=dtype)
     except (TypeError, ValueError):
@@ -85,6 +126,37 @@ def finite_array(name: str, value: Any, *, dtype=float) -> np.ndarray:
         bad = np.flatnonzero(~np.isfinite(a.ravel()))
         raise ValueError(f"{name} must be finite; {bad.size} entries are not (first at flat index {bad[0]})")
     return a
+
+
+def broadcast_shape(where: str, **arrays) -> tuple:
+    """The broadcast shape of named arrays, or a ``ValueError`` naming them and their shapes (``where``: the caller)."""
+    shapes = {name: np.shape(a) for name, a in arrays.items()}
+    try:
+        return np.broadcast_shapes(*shapes.values())
+    except ValueError:
+        desc = " and ".join(f"{name} (shape {shape})" for name, shape in shapes.items())
+        raise ValueError(f"{where}: {desc} do not broadcast together; give equal shapes, scalars, or axes that "
+                         "broadcast") from None
+
+
+def physical_memory() -> float:
+    """Physical memory of the machine [bytes] (a large number when the OS does not say)."""
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return 1e15
+
+
+def memory_limit(name: str, need: float, max_bytes: Any, detail: str, remedies: str) -> None:
+    """Refuse, before allocating, a computation estimated to need ``need`` bytes.
+
+    ``max_bytes`` None means 80 % of :func:`physical_memory`. The ``ValueError`` names ``name``, both sizes,
+    ``detail`` (what the size is made of) and ``remedies``.
+    """
+    limit = 0.8 * physical_memory() if max_bytes is None else positive(f"{name} max_bytes", max_bytes, "bytes")
+    if need > limit:
+        raise ValueError(f"{name}: this would take {need / 1e9:.3g} GB (limit {limit / 1e9:.3g} GB): {detail}; "
+                         f"{remedies}, or raise max_bytes")
 
 
 def one_of(name: str, value: Any, allowed: tuple) -> Any:

@@ -22,12 +22,14 @@ Steps 2-6 run per point in one numba kernel (:mod:`pip_tunnel._double_deck_kerne
 """
 from __future__ import annotations
 
+import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import checks as chk
-from ._double_deck_kernel import assemble_kernel
+from ._double_deck_kernel import FloorTables, JunctionTables, PointTables, SoilTables, assemble_kernel
 from .cavity import cavity_field, cavity_stiffness
 from .config import (
     JUNCTION_MODES_MIN,
@@ -160,7 +162,8 @@ class DoubleDeckTunnel:
         return src, rec
 
     # ---- public ----------------------------------------------------------------------------------
-    def greens(self, k, omega, sources=("rail1", "rail2"), receivers=("rail1", "rail2")) -> GreensResult:
+    def greens(self, k, omega, sources=("rail1", "rail2"), receivers=("rail1", "rail2"), *,
+               max_bytes: float | None = None) -> GreensResult:
         """2.5D Green's functions for unit vertical point loads (down) at ``sources``.
 
         Parameters
@@ -174,6 +177,9 @@ class DoubleDeckTunnel:
             ``"rail1"``, ``"rail2"``, ``("floor", y)`` (y in m on the floor).
         receivers : sequence
             As sources plus ``("soil", r, theta)`` (r ≥ a in m, θ in rad from the horizontal, π/2 up).
+        max_bytes : float, optional
+            Refuse (ValueError, before computing) a call estimated to need more memory than this [bytes]
+            (results and the intermediates of one chunk); default 80 % of the machine's memory.
 
         Returns
         -------
@@ -184,20 +190,66 @@ class DoubleDeckTunnel:
         src, rec = self._labels(sources, receivers, "greens")
         k = chk.finite_array("DoubleDeckTunnel.greens k", k)
         omega = chk.finite_array("DoubleDeckTunnel.greens omega", omega)
+        shape = chk.broadcast_shape("DoubleDeckTunnel.greens", k=k, omega=omega)
+        soil_rec = [(float(l[1]), float(l[2])) for l in rec if not isinstance(l, str) and l[0] == "soil"]
+        struct_rec = [l for l in rec if isinstance(l, str) or l[0] == "floor"]
+        self._check_memory("greens", int(np.prod(shape, dtype=np.int64)), len(struct_rec), len(src), soil_rec,
+                           False, max_bytes, copies=2)
         kb, wb = np.broadcast_arrays(k, omega)
         if np.any((kb == 0) & (wb == 0)):
             raise ValueError("DoubleDeckTunnel.greens: k = 0 with omega = 0 is singular (static 2D load); exclude it")
-        shape = kb.shape
         kf, wf = kb.ravel().astype(float), wb.ravel().astype(float)
-
-        soil_rec = [(float(l[1]), float(l[2])) for l in rec if not isinstance(l, str) and l[0] == "soil"]
-        struct_rec = [l for l in rec if isinstance(l, str) or l[0] == "floor"]
+        self._warn_soil_modes(kf, wf, soil_rec, "greens")
         structural, soil = self._evaluate_flat(kf, wf, src, struct_rec, soil_rec, factored=False)
         return GreensResult(
             kb.copy(), wb.copy(), tuple(label_str(s) for s in src), tuple(label_str(r) for r in rec),
             structural.reshape(structural.shape[:2] + shape), soil.reshape(soil.shape[:3] + shape),
             {"model": repr(self), "junction": self.floor.junction},
         )
+
+    def _check_memory(self, where, P, n_struct, n_src, soil_rec, factored, max_bytes, copies=1):
+        """Refuse (ValueError) a call whose results (``copies`` times: greens reshapes a copy) and one chunk's
+        ring-mode tables (:meth:`mode_tables`) would exceed ``max_bytes``; estimated before allocating."""
+        nq = len(soil_rec)
+        n_rad = len({r for r, _ in soil_rec})
+        per_point = n_struct * n_src + (nq * 6 * 8 + 8 * n_src if factored else nq * 6 * n_src)
+        c = min(P, CHUNK)
+        n_max = N_MODES_MAX + 1  # upper bound of the junction and soil ring-mode counts
+        need = 16.0 * (copies * P * per_point + c * n_max * (18 + 36 * n_rad)) + 8.0 * 6 * P
+        chk.memory_limit(
+            f"DoubleDeckTunnel.{where}", need, max_bytes,
+            f"{P} (k, omega) points × ({n_struct} structural + {nq} soil receivers × 6 components) × {n_src} "
+            f"sources of complex128, plus ring-mode tables of {c} points × {n_max} modes × {n_rad} soil radii",
+            "evaluate fewer (k, omega) points per call (e.g. in a loop), fewer receivers or sources",
+        )
+
+    def _warn_soil_modes(self, kf, wf, soil_rec, where):
+        """Warn, as :class:`PipTunnel` does for the same point, when soil receivers need more ring modes than are
+        used: the soil field series (:meth:`PipTunnel.modes_needed` at the nearest receiver, capped at N_MODES_MAX)
+        or the junction series whose line forces drive them (``JUNCTION_MODES_MIN + SOIL_JUNCTION_MODES_PER_KA |k| a``,
+        capped, or an explicit ``n_modes`` below it)."""
+        if not soil_rec or kf.size == 0:
+            return
+        r_min = min(r for r, _ in soil_rec)
+        need = self.pip.modes_needed(r_min, wf)
+        if need > N_MODES_MAX:
+            warnings.warn(
+                f"DoubleDeckTunnel.{where}: soil receivers at r = {r_min:.4g} m (a = {self.radius:.4g} m) need about "
+                f"{need} ring modes for ring_tol = {self.ring_tol:g} at |omega| up to {np.abs(wf).max():.4g} rad/s, "
+                f"but {N_MODES_MAX} are used; the series may not have converged (move the receiver outward or "
+                "lower the frequency)",
+                stacklevel=3,
+            )
+        k_max = float(np.abs(kf).max())
+        need_j = int(JUNCTION_MODES_MIN + math.ceil(SOIL_JUNCTION_MODES_PER_KA * k_max * self.radius))
+        used_j = int(self._modes_per_point(np.array([k_max]), soil=True)[0])
+        if need_j > used_j:
+            warnings.warn(
+                f"DoubleDeckTunnel.{where}: soil receivers at |k| up to {k_max:.4g} rad/m need about {need_j} junction "
+                f"ring modes, but {used_j} are used; the soil field may not have converged (lower |k|"
+                + (", raise n_modes)" if self.n_modes is not None else ")"),
+                stacklevel=3,
+            )
 
     def _evaluate_flat(self, kf, wf, src, struct_rec, soil_rec, *, factored=False):
         """Validated flat points → (structural (nR, nS, P), soil (nQ, 6, nS, P)) or, ``factored``, soil as
@@ -290,12 +342,9 @@ class DoubleDeckTunnel:
         H, F = self.mode_tables(kk, ww, max(n_j, n_soil), radii, n_soil)
         return radii, n_soil, H, F
 
-    def _solve(self, kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec, factored=False, points_first=False):
-        """Solve P flat points with n_j junction modes by the numba kernel (NumPy twin: tests/naive_double_deck.py).
-
-        Returns (structural (nR, nS, P), soil (nQ, 6, nS, P)), or with ``factored`` (structural, (soil per unit
-        junction line load (nQ, 6, 8, P), line loads per source (8, nS, P))), soil = Σ_l lines × loads."""
-        P = kk.size
+    def kernel_inputs(self, kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec):
+        """The inputs of :func:`~pip_tunnel._double_deck_kernel.assemble_kernel` for P flat points:
+        (PointTables, JunctionTables, FloorTables, SoilTables), shared with the NumPy twin."""
         a = self.radius
         th = np.array(self.junction_thetas)
         radii, n_soil, H, F = self.point_tables(kk, ww, n_j, soil_rec)
@@ -314,12 +363,25 @@ class DoubleDeckTunnel:
         src_kind = np.array([int(l[-1]) - 1 if isinstance(l, str) else next(jf) for l in src], np.int64)
         jo = iter(range(2, 2 + len(y_fr)))
         rec_kind = np.array([int(l[-1]) - 1 if isinstance(l, str) else next(jo) for l in struct_rec], np.int64)
-        n_s = len(src)
         soil_r = np.array([radii.index(r) for r, _ in soil_rec], np.int64)
         thq = np.array([t for _, t in soil_rec], float)
         nn = np.arange(n_soil + 1)
-        soil_cos = np.cos(np.outer(thq, nn))
-        soil_sin = np.sin(np.outer(thq, nn))
+        return (
+            PointTables(kk, ww, zr, kfd, E, H),
+            JunctionTables(int(n_j), float(a), trig, tails, R, fl.junction == "rigid", th),
+            FloorTables(float(fl.poisson), float(fl.density), float(fl.thickness), float(fl.width), y_l, y_o,
+                        src_kind, rec_kind),
+            SoilTables(F, int(n_soil), soil_r, np.cos(np.outer(thq, nn)), np.sin(np.outer(thq, nn))),
+        )
+
+    def _solve(self, kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec, factored=False, points_first=False):
+        """Solve P flat points with n_j junction modes by the numba kernel (NumPy twin: tests/naive_double_deck.py).
+
+        Returns (structural (nR, nS, P), soil (nQ, 6, nS, P)), or with ``factored`` (structural, (soil per unit
+        junction line load (nQ, 6, 8, P), line loads per source (8, nS, P))), soil = Σ_l lines × loads."""
+        P = kk.size
+        tables = self.kernel_inputs(kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec)
+        n_s = len(src)
         structural = np.empty((P, len(struct_rec), n_s), complex)
         nq = len(soil_rec)
         if factored:
@@ -331,9 +393,7 @@ class DoubleDeckTunnel:
             soil_lines = np.empty((0, nq, 6, 8), complex)
             fline = np.empty((0, 8, n_s), complex)
         status = np.zeros(P, np.int64)
-        assemble_kernel(kk, ww, zr, kfd, E, H, n_j, a, trig, tails, R, fl.junction == "rigid", fl.poisson,
-                        fl.density, fl.thickness, fl.width, y_l, y_o, src_kind, rec_kind, F, n_soil, soil_r,
-                        soil_cos, soil_sin, th, structural, soil, soil_lines, fline, status)
+        assemble_kernel(*tables, structural, soil, soil_lines, fline, status)
         if np.any(status):
             raise FloatingPointError(
                 f"DoubleDeckTunnel: singular system at {np.count_nonzero(status)} (k, omega) points "

@@ -47,6 +47,7 @@ from ._moving_windows import (  # noqa: F401  (re-exported)
 )
 from .greens import label_str
 from .moving_frame import MovingFrameGrid
+from .track import kelvin_receptance
 
 #: flat (k, ω) points per cached chunk
 CHUNK_POINTS = 8192
@@ -156,8 +157,7 @@ class MovingFrameGreens:
         P, Q = np.meshgrid(np.arange(g.n), self.q, indexing="ij")
         w = g.fixed_omega_at(P, Q)
         k = g.k[P]
-        kelvin = 1.0 / (rail.bending_stiffness * k**4 - rail.mass_per_length * w**2 + fastener.stiffness
-                        + 1j * w * fastener.damping)
+        kelvin = kelvin_receptance(rail, fastener, k, w)
         for i, ri in enumerate(names):
             for j, rj in enumerate(names):
                 full = kelvin.copy() if i == j else np.zeros_like(kelvin)

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from . import checks as chk
 
 
@@ -121,3 +123,36 @@ class Track:
         """
         m = self.rail.mass_per_length
         return (4.0 * self.fastener.stiffness * self.rail.bending_stiffness / m**2) ** 0.25
+
+
+def kelvin_receptance(rail: Rail, fastener: Fastener, k, omega) -> np.ndarray:
+    """Fixed-frame receptance of a rail on a Kelvin foundation (fasteners on a rigid base).
+
+    H̄(k, ω) = 1 / (EI k⁴ − m ω² + k_f + iωc_f): the one implementation, used by
+    ``train.kelvin_beam_receptance``, :meth:`pip_tunnel.MovingFrameGreens.rails_h_tilde` (rigid-floor tail) and
+    the structural k window of the moving-frame evaluation. No validation (callers validate at their boundary).
+
+    Parameters
+    ----------
+    rail : Rail
+    fastener : Fastener
+    k : ndarray(float)
+        Wavenumber [rad/m].
+    omega : ndarray(float)
+        Fixed-frame angular frequency [rad/s], either sign; broadcast against ``k``.
+
+    Returns
+    -------
+    ndarray(complex), shape ``broadcast(k, omega)``
+        [m²/N]: x-transformed deflection per unit point-load amplitude. H̄(−k, −ω) = conj H̄(k, ω). At an
+        undamped resonance (c_f = 0, EI k⁴ + k_f = m ω²) the value is ∞ + 0j.
+
+    References
+    ----------
+    docs/theory.md §3.2, §4.3.
+    """
+    ei, m = rail.bending_stiffness, rail.mass_per_length
+    den = ei * k**4 - m * omega**2 + fastener.stiffness + 1j * omega * fastener.damping
+    with np.errstate(divide="ignore", invalid="ignore"):
+        h = 1.0 / den
+    return np.where(den == 0, complex(np.inf, 0.0), h) if np.any(den == 0) else h

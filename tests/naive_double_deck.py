@@ -15,7 +15,8 @@ _ROT = [3, 7]
 
 
 def solve(self, kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec):
-    """NumPy twin of DoubleDeckTunnel._solve (same arguments, same outputs)."""
+    """NumPy twin of DoubleDeckTunnel._solve (same arguments, same outputs); builds its inputs itself and checks
+    that the kernel's NamedTuple inputs hold the same (:func:`_check_kernel_inputs`)."""
     wk = ww
     P = kk.size
     a = self.radius
@@ -41,6 +42,7 @@ def solve(self, kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec):
     R = np.zeros((8, 8))
     R[:4, :4] = edge_rotation(th[0])
     R[4:, 4:] = edge_rotation(th[1])
+    _check_kernel_inputs(self, (kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec), E, R, y_l, y_o)
     if fl.junction == "rigid":
         Kt = R.T @ Kf @ R
         A = np.eye(8) + J @ Kt
@@ -101,6 +103,24 @@ def solve(self, kk, ww, n_j, rails, y_fs, y_fr, src, struct_rec, soil_rec):
     if soil_rec:
         soil[:] = _soil_field(self, H[:, : n_soil + 1], Ftab, radii, Fshell @ ptot, th, soil_rec)
     return structural, soil
+
+def _check_kernel_inputs(self, args, E, R, y_l, y_o):
+    """The NamedTuples the kernel receives (``DoubleDeckTunnel.kernel_inputs``) hold what this twin builds itself."""
+    pts, junc, flr, sl = self.kernel_inputs(*args)
+    kk, ww, n_j = args[:3]
+    rail, fl = self.track.rail, self.floor
+    np.testing.assert_array_equal(pts.k, kk)
+    np.testing.assert_array_equal(pts.w_kin, ww)
+    np.testing.assert_array_equal(pts.E, E)
+    np.testing.assert_array_equal(pts.zr, rail.bending_stiffness * kk**4 - rail.mass_per_length * ww**2)
+    np.testing.assert_array_equal(pts.kfd, self.track.fastener.dynamic_stiffness(ww))
+    np.testing.assert_array_equal(junc.R, R)
+    assert (junc.n_j, junc.a, junc.rigid) == (n_j, self.radius, fl.junction == "rigid")
+    assert (flr.nu, flr.rho, flr.hf, flr.b) == (fl.poisson, fl.density, fl.thickness, fl.width)
+    np.testing.assert_array_equal(flr.y_l, y_l)
+    np.testing.assert_array_equal(flr.y_o, y_o)
+    assert sl.soil_r.size == len(args[-1])
+
 
 def _soil_field(self, H, Ftab, radii, Fline, th, soil_rec):
     """Soil receivers from junction line loads Fline (P, 8, n_s): returns (n_rec, 6, n_s, P)."""

@@ -6,6 +6,7 @@ import pytest
 
 from pip_tunnel.double_deck import DoubleDeckTunnel
 from pip_tunnel.floor import Floor
+from pip_tunnel.flux import cylinder_power
 from pip_tunnel.greens import GreensResult
 from pip_tunnel.presets import SEED_FLOOR, seed_case
 
@@ -40,8 +41,7 @@ def _powers(model, k, omega, source, radii):
     flux = []
     for r in radii:
         X = np.stack([res[("soil", r, t), source] for t in THETA])  # (NTH, ..., 6)
-        integrand = -0.5 * np.real(np.sum(X[..., 3:] * np.conj(1j * w[..., None] * X[..., :3]), axis=-1))
-        flux.append(integrand.mean(axis=0) * 2 * np.pi * r)
+        flux.append(cylinder_power(X[..., :3], X[..., 3:], w, r, axis=0))
     c = model.track.fastener.damping
     diss = sum(0.5 * w**2 * c * np.abs(res[f"rail{i}", source] - res[("floor", ys[i - 1]), source]) ** 2 for i in (1, 2))
     return p_in, flux, diss

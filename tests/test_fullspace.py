@@ -7,6 +7,7 @@ import pytest
 from scipy import integrate
 
 from tests.naive_fullspace import naive_greens
+from pip_tunnel.flux import cylinder_power
 from pip_tunnel.fullspace import fullspace_cylindrical, fullspace_greens
 from pip_tunnel.presets import HARD_SOIL
 
@@ -214,7 +215,7 @@ def _flux(soil, k, R=4.0, n=32):
     th = 2 * math.pi * np.arange(n) / n
     H = fullspace_cylindrical(soil, k, OMEGA, R, th)
     u, t = H[:, :3, :], H[:, 3:, :]
-    return -0.5 * np.real(np.sum(t * np.conj(1j * OMEGA * u), axis=1)).sum(axis=0) * R * (2 * math.pi / n)
+    return cylinder_power(u, t, OMEGA, R, axis=0, component_axis=1)  # full circle, trapezoid weights 2π/n
 
 
 def _energy_residuals(xi, R=4.0):

@@ -5,6 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from pip_tunnel.flux import cylinder_power
 from pip_tunnel.pip import PipTunnel
 from pip_tunnel.presets import HARD_SOIL, SEED_TUNNEL
 from tests.naive_pip import naive_mode_receptance
@@ -30,8 +31,7 @@ def _powers(pt, k, w, th0, comp):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # r = a: the automatic count rule does not apply; N fixed
             S = pt.soil_response(k, w, th0, R, th)[..., comp]
-        u, t = S[..., :3], S[..., 3:]
-        out.append(-0.5 * np.real(np.sum(t * np.conj(1j * w * u), axis=-1)).mean(axis=-1) * 2 * np.pi * R)
+        out.append(cylinder_power(S[..., :3], S[..., 3:], w, R))  # (θ, component) the last two axes
     return np.array(out)
 
 

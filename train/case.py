@@ -14,7 +14,7 @@ import numpy as np
 
 from pip_tunnel import checks as chk
 from pip_tunnel.config import fft_backend
-from pip_tunnel.greens import label_str
+from pip_tunnel.greens import SOIL_COMPONENTS, label_str
 from pip_tunnel.moving_frame import MovingFrameGrid
 from pip_tunnel.moving_greens import MovingFrameGreens, moving_frame_greens
 
@@ -25,8 +25,6 @@ from .vehicle import Train
 
 #: upper wavelength limit of the FRA fit, 1000 ft [m] (docs/theory.md §6)
 FRA_MAX_WAVELENGTH = 304.8
-#: soil receiver components, in the order of the Green's functions
-COMPONENTS = ("u_r", "u_theta", "u_x", "t_r", "t_theta", "t_x")
 
 
 @dataclass(frozen=True)
@@ -46,7 +44,7 @@ class PassbyCase:
         Vertical displacement [m] (down) and velocity [m/s] at the structural receivers, in the order of
         ``greens.structural_receivers``.
     soil : dict
-        Component name (:data:`COMPONENTS`) → PassbyResult over ``greens.soil_receivers`` (displacements [m],
+        Component name (:data:`~pip_tunnel.greens.SOIL_COMPONENTS`) → PassbyResult over ``greens.soil_receivers`` (displacements [m],
         tractions σ·e_r [Pa]).
     """
 
@@ -95,7 +93,7 @@ def run_passby(model, grid: MovingFrameGrid, *, receivers=("rail1", "rail2"), tr
     tol : float
         Truncation tolerance of the Green's functions (:func:`pip_tunnel.moving_frame_greens`).
     soil_components : sequence of str
-        Which of :data:`COMPONENTS` to pass by at soil receivers.
+        Which of :data:`pip_tunnel.greens.SOIL_COMPONENTS` to pass by at soil receivers.
     cache_dir : path, optional
         Resumable cache of the Green's functions.
     progress : callable(done, total, seconds), optional
@@ -107,9 +105,9 @@ def run_passby(model, grid: MovingFrameGrid, *, receivers=("rail1", "rail2"), tr
     if not isinstance(grid, MovingFrameGrid):
         raise ValueError(f"grid must be a MovingFrameGrid, got {type(grid).__name__}")
     train = Train.preset("seed003") if train is None else train
-    seed = chk.integer("seed", seed, 0)
+    seed = chk.seed("seed", seed)
     for c in soil_components:
-        chk.one_of("soil_components", c, COMPONENTS)
+        chk.one_of("soil_components", c, SOIL_COMPONENTS)
     v = grid.speed
     recs = ["rail1", "rail2"] + [r for r in receivers if label_str(r) not in ("rail1", "rail2")]
     mg = moving_frame_greens(model, grid, ["rail1", "rail2"], recs, f_max=f_max, k_max="auto", tol=tol,
@@ -133,5 +131,5 @@ def run_passby(model, grid: MovingFrameGrid, *, receivers=("rail1", "rail2"), tr
         soil = {}
         if mg.soil_receivers:
             for c in soil_components:
-                soil[c] = passby(mg.passby_blocks(mg.soil_receivers, COMPONENTS.index(c)), forces, axles, grid)
+                soil[c] = passby(mg.passby_blocks(mg.soil_receivers, SOIL_COMPONENTS.index(c)), forces, axles, grid)
     return PassbyCase(grid, mg, unev, forces, structural, soil)

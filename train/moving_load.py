@@ -25,7 +25,7 @@ import numpy as np
 from pip_tunnel import checks as chk
 from pip_tunnel.config import REAL_ROOT_TOL as _REAL_ROOT_TOL
 from pip_tunnel.moving_frame import MovingFrameGrid  # noqa: F401  (re-exported: train.MovingFrameGrid)
-from pip_tunnel.track import Fastener, Rail
+from pip_tunnel.track import Fastener, Rail, kelvin_receptance
 
 
 # ---- speed limits ---------------------------------------------------------------------------------
@@ -91,6 +91,7 @@ def kelvin_beam_receptance(rail: Rail, fastener: Fastener, k, omega) -> np.ndarr
     ndarray(complex), shape ``broadcast(k, omega)``
         Receptance [m²/N]: the x-transformed rail deflection [m·m] per unit point-load amplitude [N];
         (1/2π)∫ H̄ e^{−ikx} dk is the deflection at x per unit load at 0 [m/N]. H̄(−k, −ω) = conj H̄(k, ω).
+        ∞ + 0j at an undamped resonance. Validates, then calls :func:`pip_tunnel.track.kelvin_receptance`.
 
     References
     ----------
@@ -99,8 +100,8 @@ def kelvin_beam_receptance(rail: Rail, fastener: Fastener, k, omega) -> np.ndarr
     _check_beam(rail, fastener)
     k = chk.finite_array("k", k)
     omega = chk.finite_array("omega", omega)
-    ei, m = rail.bending_stiffness, rail.mass_per_length
-    return 1.0 / (ei * k**4 - m * omega**2 + fastener.stiffness + 1j * omega * fastener.damping)
+    chk.broadcast_shape("kelvin_beam_receptance", k=k, omega=omega)
+    return kelvin_receptance(rail, fastener, k, omega)
 
 
 def kelvin_track_receptance(rail: Rail, fastener: Fastener) -> Callable:

@@ -181,6 +181,11 @@ def _fra_setup(track_class, length, dx, wavelengths):
     return n, nfft, dx, _fra_bin_variance(track_class, nfft, dx, band)
 
 
+def _seed(seed):
+    """A seed of the profile generators: a non-negative integer, or a ``np.random.SeedSequence`` (as is)."""
+    return seed if isinstance(seed, np.random.SeedSequence) else chk.seed("seed", seed)
+
+
 def random_profile(track_class: int, length: float, dx: float, seed, wavelengths=None):
     """One FRA random rail profile by random-phase synthesis (FFT).
 
@@ -198,7 +203,7 @@ def random_profile(track_class: int, length: float, dx: float, seed, wavelengths
     dx : float
         Sample spacing [m], in (0, length].
     seed : int or numpy SeedSequence
-        Passed to ``np.random.default_rng``; same seed, same profile.
+        Non-negative integer (or a SeedSequence), passed to ``np.random.default_rng``; same seed, same profile.
     wavelengths : (float, float), optional
         (λ_min, λ_max) [m], 0 < λ_min < λ_max; default: everything the grid resolves (2 dx to the period).
 
@@ -214,6 +219,7 @@ def random_profile(track_class: int, length: float, dx: float, seed, wavelengths
     docs/theory.md §6 (random-phase generation; Cantero TTB-2D ``B19_GenerateProfile.m`` uses the same IFFT
     construction [S]).
     """
+    seed = _seed(seed)
     n, nfft, dx, var = _fra_setup(track_class, length, dx, wavelengths)
     r = _synthesise(var, n, nfft, np.random.default_rng(seed))
     return dx * np.arange(n), r
@@ -235,6 +241,7 @@ def rail_profiles(track_class: int, length: float, dx: float, seed, wavelengths=
 
     See :func:`random_profile` for the other parameters.
     """
+    seed = _seed(seed)
     n_rails = chk.integer("n_rails", n_rails, 1)
     n, nfft, dx, var = _fra_setup(track_class, length, dx, wavelengths)
     root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
@@ -277,6 +284,7 @@ def profile_from_psd(table_wavenumber, table_psd, length: float, dx: float, seed
     The bin variance is S(Ω_n) times the width of the bin inside the band (midpoint rule, log-log
     interpolated S, zero outside the table). Returns ``(x, r)`` [m].
     """
+    seed = _seed(seed)
     kt, st = _check_psd_table(table_wavenumber, table_psd, "table")
     n, nfft, dx = _grid(length, dx)
     band = _band(wavelengths, dx, nfft * dx)

@@ -298,8 +298,30 @@ class Vehicle:
             )
         self._warn_low_frequency(w)
         out = np.empty((w.size, N_WHEELS, N_WHEELS), dtype=np.complex128)
-        _wheel_receptance_kernel(w.ravel(), self.mass_matrix, self.damping_matrix, self.stiffness_matrix, out)
+        self._run(_wheel_receptance_kernel, w.ravel(), out, "receptance")
         return out.reshape(w.shape + (N_WHEELS, N_WHEELS))
+
+    def _run(self, kernel, w, out, what):
+        """Call a wheel kernel; a singular dynamic stiffness (numba's LinAlgError) becomes a ValueError that names
+        the frequency and the reason."""
+        m, c, k = self.mass_matrix, self.damping_matrix, self.stiffness_matrix
+        try:
+            kernel(w, m, c, k, out)
+            return
+        except np.linalg.LinAlgError:
+            pass
+        for i in range(w.size):
+            try:
+                kernel(w[i:i + 1], m, c, k, out[i:i + 1])
+            except np.linalg.LinAlgError:
+                undamped = self.primary_damping == 0.0 and self.secondary_damping == 0.0
+                part = "the undamped vehicle" if undamped else "an undamped part of the vehicle"
+                held = " with the wheels held" if what == "wheel_impedance" else ""
+                raise ValueError(
+                    f"Vehicle.{what}: K + iωC − ω²M is singular at omega = {w[i]:.12g} rad/s "
+                    f"({w[i] / (2 * math.pi):.12g} Hz): a natural frequency of {part}{held}, where the response "
+                    "is unbounded (add primary/secondary damping or avoid this frequency)"
+                ) from None
 
     def wheel_impedance(self, omega) -> np.ndarray:
         """Dynamic stiffness of the free vehicle condensed onto its wheels, Z_v = H_v^{-1} [N/m].
@@ -325,7 +347,7 @@ class Vehicle:
                     "(otherwise the bogies or the car body float freely when the wheels are held)"
                 )
         out = np.empty((w.size, N_WHEELS, N_WHEELS), dtype=np.complex128)
-        _wheel_impedance_kernel(w.ravel(), self.mass_matrix, self.damping_matrix, self.stiffness_matrix, out)
+        self._run(_wheel_impedance_kernel, w.ravel(), out, "wheel_impedance")
         return out.reshape(w.shape + (N_WHEELS, N_WHEELS))
 
     def _warn_low_frequency(self, w: np.ndarray) -> None:

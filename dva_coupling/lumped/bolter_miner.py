@@ -471,7 +471,7 @@ class CuttingLoad:
         chk.positive("CuttingLoad.line_width", self.line_width, "Hz")
         chk.positive("CuttingLoad.period", self.period, "s")
         chk.nonnegative("CuttingLoad.ramp", self.ramp, "s")
-        chk.integer("CuttingLoad.seed", self.seed, 0, None)
+        chk.seed("CuttingLoad.seed", self.seed)
 
     def components(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(frequencies [Hz], amplitudes [N m], phases [rad]) of the multisine."""

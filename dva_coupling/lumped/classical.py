@@ -116,14 +116,27 @@ def _h2_closed_form(mu: float, excitation: str) -> tuple[float, float]:
 
 
 def _transfer(g, mu, f, z, zp, excitation, derivs=False):
-    """H(g) and, if asked, ∂H/∂g, ∂H/∂f, ∂H/∂ζ (all complex, shape of g)."""
+    """H(g) and, if asked, ∂H/∂g, ∂H/∂f, ∂H/∂ζ (all complex, shape of g).
+
+    Singular points of the formula (values of H, not of the derivatives): an undamped absorber (ζ = 0) at its own
+    frequency g = f has d = ∞, where H takes its limit (force: 0, the antiresonance; base: 1/g², the primary
+    stands still while the base moves); an undamped resonance (Den = 0, or Den so small that 1/Den overflows)
+    gives H = ∞ + 0j.
+    """
     g = np.asarray(g, dtype=float)
     n = f * f + 2j * z * f * g
     m = n - g * g
-    d = n / m
-    den = 1.0 - g * g + 2j * zp * g - mu * g * g * d
-    num = 1.0 if excitation == "force" else -(1.0 + mu * d)
-    h = num / den
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        d = n / m
+        den = 1.0 - g * g + 2j * zp * g - mu * g * g * d
+        num = 1.0 if excitation == "force" else -(1.0 + mu * d)
+        h = num / den
+    bad = ~np.isfinite(h)
+    if np.any(bad):
+        anti = m == 0.0
+        with np.errstate(divide="ignore"):
+            limit = np.zeros_like(g) if excitation == "force" else 1.0 / (g * g)
+        h = np.where(bad & anti, limit + 0j, np.where(bad, complex(math.inf, 0.0), h))
     if not derivs:
         return h
     m2 = m * m
@@ -157,7 +170,8 @@ def primary_frf(freq_ratio, mass_ratio, tuning, damping, primary_damping=0.0, ex
     Returns
     -------
     ndarray(complex), shape of ``freq_ratio``
-        X k/F (force) or X_rel ω_p²/a (base).
+        X k/F (force) or X_rel ω_p²/a (base). Never NaN: with ζ = 0 the antiresonance g = f takes its limit
+        (force 0, base 1/g²); an exact undamped resonance gives ∞ + 0j.
 
     References
     ----------
@@ -213,9 +227,14 @@ def _peaks(mu, f, z, zp, excitation):
 
 
 def peak_amplitude(mass_ratio, tuning, damping, primary_damping=0.0, excitation="force") -> float:
-    """max_g |H(g)| of :func:`primary_frf` (the H∞ norm of the dimensionless response) [-]."""
+    """max_g |H(g)| of :func:`primary_frf` (the H∞ norm of the dimensionless response) [-].
+
+    ``inf`` for an undamped system (ζ = ζ_p = 0), whose resonances are unbounded (as :func:`h2_norm`).
+    """
     mu, zp = _check_common(mass_ratio, primary_damping, excitation)
     f, z = _check_tuning(tuning, damping)
+    if z == 0.0 and zp == 0.0:
+        return math.inf
     return float(np.max(_peaks(mu, f, z, zp, excitation)[1]))
 
 
@@ -315,6 +334,8 @@ def h2_norm(mass_ratio, tuning, damping, primary_damping=0.0, excitation="force"
 
 
 def _h2(mu, f, z, zp, excitation):
+    if z == 0.0 and zp == 0.0:
+        return math.inf  # undamped: eigenvalues on the imaginary axis (rounding may put them either side)
     ka, ca = f * f, 2.0 * z * f
     a = np.zeros((4, 4))
     a[0, 2] = a[1, 3] = 1.0

@@ -310,7 +310,8 @@ def linear_response(train, absorber, harvester, omega, *, resistance=None, torqu
     big[:, n, n] = 1j * w * harvester.capacitance + (0.0 if math.isinf(r) else 1.0 / r)
     rhs = np.zeros((w.size, n + 1), dtype=complex)
     rhs[:, train.body("engine")] = T
-    x = np.linalg.solve(big, rhs[..., None])[..., 0]
+    x = mdof.solve_dynamic(big, rhs[..., None], w, "harvester.linear_response",
+                           undamped=not (np.any(sysm.c) or (coupled and not math.isinf(r))))[..., 0]
     v = x[:, n]
     p = np.zeros(w.size) if math.isinf(r) else np.abs(v) ** 2 / (2.0 * r)
     return x[:, :n], v, p

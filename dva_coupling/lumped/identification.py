@@ -155,6 +155,7 @@ def identify_primary(added_masses, measured, *, branch: str = "absorber", criter
     -------
     Identification
     """
+    seed = chk.seed("seed", seed)
     M = chk.finite_array("added_masses", added_masses).ravel()
     fe = chk.finite_array("measured", measured).ravel()
     if M.size != fe.size:

@@ -163,7 +163,8 @@ def receptance(mass, damping, stiffness, omega, excite=None, respond=None) -> np
     ----------
     mass, damping, stiffness : ndarray(float), shape (n, n)
     omega : array_like(float), shape (n_w,)
-        angular frequencies [rad/s]; a free-free undamped system is singular at ω = 0.
+        angular frequencies [rad/s]; a free-free system is singular at ω = 0 and an undamped one at its natural
+        frequencies (ValueError naming the frequency and the reason).
     excite, respond : sequence of int or None
         DOFs where unit forces act (columns) and where responses are read (rows); None = all.
 
@@ -180,7 +181,42 @@ def receptance(mass, damping, stiffness, omega, excite=None, respond=None) -> np
     dyn = K[None] + 1j * w[:, None, None] * C[None] - (w * w)[:, None, None] * M[None]
     rhs = np.zeros((w.size, n, exc.size), dtype=complex)
     rhs[:, exc, np.arange(exc.size)] = 1.0
-    return np.linalg.solve(dyn, rhs)[:, res, :]
+    return solve_dynamic(dyn, rhs, w, "mdof.receptance", undamped=not np.any(C))[:, res, :]
+
+
+def solve_dynamic(dyn, rhs, omega, where: str, undamped: bool) -> np.ndarray:
+    """``np.linalg.solve(dyn, rhs)`` per frequency, with a ``ValueError`` that says where and why the dynamic
+    stiffness is singular instead of numpy's ``LinAlgError: Singular matrix``.
+
+    Parameters
+    ----------
+    dyn : ndarray(complex), shape (n_w, n, n)
+        K + iωC − ω²M (or any per-frequency system matrix).
+    rhs : ndarray(complex), shape (n_w, n, m)
+    omega : ndarray(float), shape (n_w,)  [rad/s], for the message
+    where : str  the public function, for the message
+    undamped : bool  whether the system has no damping (for the message)
+    """
+    try:
+        return np.linalg.solve(dyn, rhs)
+    except np.linalg.LinAlgError:
+        pass
+    for i in range(omega.size):
+        try:
+            np.linalg.solve(dyn[i], rhs[i])
+        except np.linalg.LinAlgError:
+            w = float(omega[i])
+            if w == 0.0:
+                why = "omega = 0 and the system has a rigid-body (zero-stiffness) mode: its static response is infinite"
+            elif undamped:
+                why = (f"the system is undamped and omega = {w:.12g} rad/s ({w / (2 * np.pi):.12g} Hz) is one of its "
+                       "natural frequencies: the response there is unbounded (add damping or avoid this frequency)")
+            else:
+                why = (f"at omega = {w:.12g} rad/s ({w / (2 * np.pi):.12g} Hz) an undamped part of the system is at "
+                       "one of its natural frequencies: the response there is unbounded")
+            raise ValueError(f"{where}: the dynamic stiffness is singular (omega[{i}] = {w:.12g} rad/s): "
+                             f"{why}") from None
+    raise ValueError(f"{where}: singular system")  # unreachable: one frequency failed above
 
 
 def _dofs(name, dofs, n):

@@ -116,6 +116,13 @@ class PumpSystem:
         z = p.stiffness + 1j * w * p.damping - p.mass * w**2
         for a in self.absorbers:
             z = z + a.dynamic_stiffness(w)
+        if np.any(z == 0):
+            i = int(np.flatnonzero(z == 0)[0])
+            raise ValueError(
+                f"PumpSystem.receptance: the dynamic stiffness is zero at frequencies[{i}] = {f[i]:.12g} Hz: a natural "
+                "frequency of the undamped system (or f = 0 without stiffness), where the receptance is unbounded "
+                "(add damping or avoid this frequency)"
+            )
         return 1.0 / z
 
     def impact_system(self) -> ImpactSystem:
