@@ -26,6 +26,8 @@ import numpy as np
 from pip_tunnel import checks as chk
 from pip_tunnel.lattice import SOIL_PARITY
 from pip_tunnel.moving_frame import MovingFrameGrid
+from pathlib import Path  # noqa: F401 (annotation)
+
 from pip_tunnel.presets import SEED_CASES, seed_case, seed_case_speed
 from train.bands import third_octave_bands
 
@@ -35,7 +37,7 @@ from .coupling import couple, dynamic_stiffness
 from .energy import EnergyResult, Strip, band_energies, insertion_loss
 from .floor_host import precompute_floor_host
 
-__all__ = ["EnergyObjective", "SEED_FLOOR_POINTS", "QUICK"]
+__all__ = ["EnergyObjective", "SEED_FLOOR_POINTS", "QUICK", "save_objective", "load_objective"]
 
 #: the seed's 20 candidate floor positions y_i = −4.95 + 0.5 i [m] (seed 003 §5.2)
 SEED_FLOOR_POINTS = tuple(-4.95 + 0.5 * i for i in range(20))
@@ -61,9 +63,12 @@ class EnergyObjective:
         The seed's single random profile per rail, or the expected energy over the random profiles.
     quick : bool
         Coarse grid, band and receiver sets (:data:`QUICK`) for tests.
-    train, track_class, strip, floor_points, f_max, tol, progress
+    train, track_class, strip, floor_points, f_max, tol, max_separation, max_offset, offset_step, progress
         See :func:`dva_coupling.floor_host.precompute_floor_host` (defaults: the seed's train, FRA class 3,
-        21 receivers on the upper half circle r = 12 m with Δx = 1 m, the 20 seed positions, 80 Hz).
+        21 receivers on the upper half circle r = 12 m with Δx = 1 m, the 20 seed positions, 80 Hz; kernels
+        on 0.5 m grids: an odd count of absorbers at multiples of 0.5 m; an even count needs offset_step 0.25).
+    lattice : LatticeGreens, optional
+        Reuse Green's functions of the same case (:meth:`with_excitation`).
 
     References
     ----------
@@ -72,7 +77,7 @@ class EnergyObjective:
 
     def __init__(self, model, speed, *, grid=None, seed=None, excitation="realisation", quick=False, train=None,
                  track_class=3, strip=None, floor_points=None, f_max=None, tol=1e-4, max_separation=112.0,
-                 max_offset=56.0, lattice=None, progress=None):
+                 max_offset=56.0, offset_step=0.5, lattice=None, progress=None):
         chk.one_of("excitation", excitation, ("realisation", "expected"))
         if excitation == "realisation":
             if seed is None:
@@ -92,9 +97,11 @@ class EnergyObjective:
         self.case = precompute_floor_host(model, grid, train=train, strip=strip, floor_points=floor_points,
                                           excitation=excitation, track_class=track_class, seed=seed or 0,
                                           f_max=f_max, tol=tol, max_separation=max_separation,
-                                          max_offset=max_offset, lattice=lattice, progress=progress)
+                                          max_offset=max_offset, offset_step=offset_step, lattice=lattice,
+                                          progress=progress)
         self._init_args = dict(grid=grid, train=train, track_class=track_class, strip=strip, floor_points=floor_points,
-                               f_max=f_max, tol=tol, max_separation=max_separation, max_offset=max_offset)
+                               f_max=f_max, tol=tol, max_separation=max_separation, max_offset=max_offset,
+                               offset_step=offset_step)
         c = self.case
         self._c = c.c                                        # (M, n_θ)
         self._geo = OrderedDict()
@@ -117,6 +124,15 @@ class EnergyObjective:
         """The seed's §5 setup for case ``name`` ("H20" | "H25" | "S20" | "S25")."""
         chk.one_of("EnergyObjective.seed_case name", name, tuple(SEED_CASES))
         return cls(seed_case(name), seed_case_speed(name), seed=seed, quick=quick, excitation=excitation, **kwargs)
+
+    def save(self, path):
+        """Save to folder ``path`` (:func:`save_objective`)."""
+        return save_objective(self, path)
+
+    @staticmethod
+    def load(path, *, mmap: bool = True, verify: bool = False) -> "EnergyObjective":
+        """Load from a folder written by :meth:`save` (:func:`load_objective`)."""
+        return load_objective(path, mmap=mmap, verify=verify)
 
     def with_excitation(self, excitation: str, seed=None) -> "EnergyObjective":
         """The same case with another excitation or profile seed, reusing the Green's functions."""
@@ -347,3 +363,63 @@ def _weights_blocks_m(c, A):
     out[:, :, :3] = 0.5 * np.conj(c)[:, :, None, None] * A[:, :, 3:]
     out[:, :, 3:] = 0.5 * c[:, :, None, None] * A[:, :, :3]
     return out
+
+
+# ---- saving and loading (pool workers memory-map the folder) ------------------------------------------
+_SAVED = ("omega", "k", "floor_resp", "strip_resp", "rail_resp", "weight", "forces", "c")
+
+
+def save_objective(obj: EnergyObjective, path) -> "Path":
+    """Write what :meth:`EnergyObjective.energy` and :meth:`~EnergyObjective.evaluate` need to folder ``path``
+    (npy arrays + JSON header, no pickle; :mod:`dva_coupling.storage`)."""
+    from dataclasses import asdict
+
+    from .storage import save_arrays
+
+    c = obj.case
+    sp = c.lattice.spec
+    arrays = {name: getattr(c, name) for name in _SAVED}
+    arrays.update(kernel_ff=c.lattice.kernel_ff, kernel_strip=c.lattice.kernel_strip,
+                  kernel_rails=c.lattice.kernel_rails, c0=obj._c0)
+    if obj.excitation == "realisation":
+        arrays["s0"] = obj._s0
+    header = {
+        "excitation": obj.excitation, "seed": obj.seed, "speed": obj.speed,
+        "grid": [c.grid.n, c.grid.dt, c.grid.speed],
+        "strip": [c.strip.radius, list(c.strip.thetas), c.strip.length, c.strip.quadrature],
+        "spec": {"floor_points": list(sp.floor_points), "strip": [list(s) for s in sp.strip],
+                 "omega_tilde_max": sp.omega_tilde_max, "omega_max": sp.omega_max, "k_struct": sp.k_struct,
+                 "separations": list(sp.separations), "offsets": list(sp.offsets), "tol": sp.tol,
+                 "k_interp": sp.k_interp},
+        "model": asdict(obj.model), "meta": {k: v for k, v in c.meta.items() if isinstance(v, (int, float, str))},
+    }
+    return save_arrays(path, arrays, header)
+
+
+def load_objective(path, *, mmap: bool = True, verify: bool = False) -> EnergyObjective:
+    """An :class:`EnergyObjective` from a folder written by :func:`save_objective` (arrays memory-mapped)."""
+    from types import SimpleNamespace
+
+    from pip_tunnel.lattice import LatticeSpec
+
+    from .floor_host import FloorHostCase
+    from .storage import load_arrays
+
+    a, h = load_arrays(path, mmap=mmap, verify=verify)
+    grid = MovingFrameGrid(*h["grid"])
+    r, th, length, quad = h["strip"]
+    strip = Strip(r, tuple(th), length, quad)
+    s = h["spec"]
+    spec = LatticeSpec(grid, tuple(s["floor_points"]), tuple(tuple(x) for x in s["strip"]), s["omega_tilde_max"],
+                       s["omega_max"], s["k_struct"], tuple(s["separations"]), tuple(s["offsets"]), s["tol"],
+                       s["k_interp"])
+    lat = SimpleNamespace(spec=spec, kernel_ff=a["kernel_ff"], kernel_strip=a["kernel_strip"],
+                          kernel_rails=a["kernel_rails"])
+    case = FloorHostCase(lat, grid, strip, h["excitation"], *(a[name] for name in _SAVED), dict(h["meta"]))
+    obj = EnergyObjective.__new__(EnergyObjective)
+    obj.model, obj.speed, obj.excitation, obj.seed = None, h["speed"], h["excitation"], h["seed"]
+    obj.case, obj._c, obj._c0 = case, np.asarray(a["c"]), np.asarray(a["c0"])
+    obj._s0 = np.asarray(a["s0"]) if "s0" in a else None
+    obj._geo, obj._zcache, obj._czz, obj._pool = OrderedDict(), {}, {}, None
+    obj._init_args = {}
+    return obj

@@ -35,27 +35,22 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import checks as chk
-from ._moving_windows import barycentric, chebyshev_nodes, structural_k_window
+from ._moving_windows import barycentric, chebyshev_nodes
 from .config import QS_K_MIN, QS_NODES, SHARP_POLE_WIDTH
-from .greens import SOIL_COMPONENTS, label_str
+from .greens import label_str
 from .kx_integrals import fit_residues, kernel_transform, near_real_poles, refine_poles, refinement_points
 from .moving_frame import MovingFrameGrid
+from .track import kelvin_receptance
 
 __all__ = ["LatticeSpec", "LatticeGreens", "lattice_greens", "SOIL_PARITY"]
 
-
-def kelvin_receptance(rail, fastener, k, omega):
-    """Rail on a rigid floor: 1/(EI k⁴ − m ω² + k_f + iω c_f) [m²/N] (docs/theory.md §4.3)."""
-    return 1.0 / (rail.bending_stiffness * k**4 - rail.mass_per_length * omega**2 + fastener.stiffness
-                  + 1j * omega * fastener.damping)
 
 #: k-parity P of the soil components (u_r, u_θ, u_x, t_r, t_θ, t_x) under x → −x
 SOIL_PARITY = np.array([1, 1, -1, 1, 1, -1])
 #: a posteriori check of an interpolated row: largest error at the check points relative to the row's peak
 INTERP_TOL = 1e-4
 #: lattice columns evaluated per model call
-COLUMNS_PER_CHUNK = 8
+COLUMNS_PER_CHUNK = 48
 
 
 @dataclass(frozen=True)
@@ -123,13 +118,13 @@ class LatticeGreens:
     struct_labels : tuple of str
         Structural functions from rail sources, rows of ``struct``: ``"<receiver><-<rail>"`` (rails and floor
         points).
-    struct : ndarray(complex), shape (n_fun, J_struct + 1, m_struct + 1)
+    struct : ndarray(complex64), shape (n_fun, J_struct + 1, m_struct + 1)
         Vertical displacement (down) per unit vertical load on a rail (down) [m²/N] at (k_j, ω_m), complete
         over rows j ≤ J_struct and columns m ≤ m_struct = J_struct + q_max (interpolated rows filled in).
     strip : ndarray(complex64), shape (n_strip, 6, 2, J_soil + 1, m_max + 1)
         Soil components (u_r, u_θ, u_x [m²/N], t_r, t_θ, t_x [1/m], t = σ·e_r) at the strip receivers per unit
         load on rail 1 and rail 2; zero beyond the soil window K(ω_m).
-    kernel_ff : ndarray(complex), shape (n_y, n_y, m_max + 1, n_sep)
+    kernel_ff : ndarray(complex64), shape (n_y, n_y, m_max + 1, n_sep)
         Fixed-frame floor-to-floor kernels h(x, ω_m) [m/N] (x = separations).
     kernel_strip : ndarray(complex64), shape (n_y, n_strip, 6, m_max + 1, n_off)
         Fixed-frame floor-to-strip kernels [m/N and Pa/N] at receiver offsets x (receiver at 0, source at −x;
@@ -270,13 +265,14 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
     direct_rows = np.array([j for j in range(J + 1) if j not in interp_set], int)
     # rail-source functions kept for the moving frame: every structural receiver from each rail
     labels = tuple(f"{label_str(r)}<-rail{i + 1}" for r in structural for i in range(2))
-    struct = np.zeros((len(labels), J + 1, m_struct + 1), complex)
+    # complex64 storage: rounding 6e-8, far below the truncation tolerances (tol ≥ 1e-6)
+    struct = np.zeros((len(labels), J + 1, m_struct + 1), np.complex64)
     ksoil = np.array([_soil_window(model, spec, m) for m in range(M + 1)])
     J_soil = int(min(J, math.floor(ksoil.max() / g.dk))) if n_s else -1
     strip = np.zeros((n_s, 6, 2, J_soil + 1, M + 1), np.complex64)
     sep = np.asarray(spec.separations, float)
     off = np.asarray(spec.offsets, float)
-    kernel_ff = np.zeros((n_y, n_y, M + 1, sep.size), complex)
+    kernel_ff = np.zeros((n_y, n_y, M + 1, sep.size), np.complex64)
     kernel_strip = np.zeros((n_y, n_s, 6, M + 1, off.size), np.complex64)
     kernel_rails = np.zeros((n_y, 2, M + 1, off.size), complex)
     poles_all = []
@@ -334,17 +330,46 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
                 vals[..., ~pos] = nodes_i[n][..., QS_NODES:QS_NODES + 1]
                 for c_, m in enumerate(kcols):
                     buf_st[m][:, :, j] = vals[..., c_]
+        J_ms = {m: (int(min(J_soil, math.floor(ksoil[m] / g.dk))) if n_s else -1) for m in kcols}
+        infos = {m: _column_poles(spec, m, kgrid, buf_st[m]) for m in kcols}
+        ext = _refine_chunk(model, g, infos, J_ms, kgrid, sources, structural, soil, n_y)
         for m in kcols:
-            J_m = int(min(J_soil, math.floor(ksoil[m] / g.dk))) if n_s else -1
-            n_refine += _column_kernels(model, spec, m, kgrid, J_m, buf_st[m], buf_so[m][..., : J_m + 1],
-                                        sources, structural, soil, kernel_ff, kernel_strip, kernel_rails,
-                                        poles_all)
+            n_refine += infos[m][1].size
+            _column_kernels(spec, m, kgrid, J_ms[m], buf_st[m], buf_so[m][..., : J_ms[m] + 1], infos[m],
+                            ext[m][0], ext[m][1], kernel_ff, kernel_strip, kernel_rails, poles_all)
         if progress and (ic + 1) % max(1, len(chunks) // 10) == 0:
             progress(f"lattice: columns {cols[-1] + 1}/{m_struct + 1}, {n_points} points, "
                      f"{time.perf_counter() - t0:.0f} s")
     meta = {"points": n_points, "refinement_points": n_refine, "interpolated_rows": int(rows_i.size),
             "direct_rows": int(direct_rows.size), "seconds": time.perf_counter() - t0, "J_soil": J_soil}
     return LatticeGreens(spec, labels, struct, strip, kernel_ff, kernel_strip, kernel_rails, poles_all, meta)
+
+
+def _refine_chunk(model, g, infos, J_ms, kgrid, sources, structural, soil, n_y):
+    """Evaluate the refinement points of every column of a chunk in two model calls (with and without the
+    strip receivers); returns {m: (structural (nR, n_y, n_m), strip (n_s, 6, n_y, n_m))}."""
+    n_s = len(soil)
+    ks, ws, cols, with_soil = [], [], [], []
+    for m, info in infos.items():
+        ke = info[1]
+        ks.append(ke)
+        ws.append(np.full(ke.size, m * g.domega))
+        cols.append(np.full(ke.size, m))
+        with_soil.append((ke <= kgrid[J_ms[m]]) if (n_s and J_ms[m] >= 0) else np.zeros(ke.size, bool))
+    k_all, w_all, c_all, s_all = (np.concatenate(a) if a else np.zeros(0) for a in (ks, ws, cols, with_soil))
+    s_all = s_all.astype(bool)
+    st_all = np.zeros((len(structural), n_y, k_all.size), complex)
+    so_all = np.zeros((n_s, 6, n_y, k_all.size), complex)
+    for sel, need in ((~s_all, False), (s_all, True)):
+        idx = np.flatnonzero(sel)
+        if not idx.size:
+            continue
+        recs = structural + (list(soil) if need else [])
+        st, so = model.evaluate(k_all[idx], w_all[idx], sources[2:], recs, factored=need)
+        st_all[..., idx] = st
+        if need:
+            so_all[..., idx] = np.einsum("qclp,lsp->qcsp", so[0], so[1])
+    return {m: (st_all[..., c_all == m], so_all[..., c_all == m]) for m in infos}
 
 
 def _clusters(poles, dk):
@@ -379,42 +404,37 @@ def _transform_family(k, F, x, poles, k_extra, F_extra, parity, dk):
     return kernel_transform(k, F, x, z, r, parity=parity)
 
 
-def _column_kernels(model, spec, m, kgrid, J_m, st, so, sources, structural, soil,
-                    kernel_ff, kernel_strip, kernel_rails, poles_all) -> int:
-    """Fixed-frame kernels of column m from the floor-source samples ``st`` (nR, nS, J+1) and ``so``
-    (n_s, 6, n_y, J_m+1); returns the number of refinement points evaluated."""
+def _column_poles(spec, m, kgrid, st):
+    """Near-real poles of column m (from the floor-source samples ``st`` (nR, nS, J+1)), the refinement
+    wavenumbers around them, and the probe and its normalisation (reused to sharpen the poles)."""
     g = spec.grid
-    dk, w = g.dk, m * g.domega
-    n_y, n_s = kernel_ff.shape[0], len(soil)
+    even = np.concatenate([st[2:, 2:].reshape(-1, kgrid.size), st[:2, 2:].reshape(-1, kgrid.size)])
+    scale = np.max(np.abs(even), axis=1, keepdims=True)
+    if m == 0:
+        # ω = 0: static kernels; no pole lies near the real axis (static, damped soil)
+        return np.zeros(0, complex), np.zeros(0), None, scale
+    probe = np.sum(even / np.where(scale > 0, scale, 1.0), axis=0)
+    # the strip responses share these poles (poles of the assembled system at this frequency)
+    poles = near_real_poles(kgrid, probe, dk=g.dk, parity=1, width=SHARP_POLE_WIDTH)
+    if not poles.size:
+        return poles, np.zeros(0), probe, scale
+    kr = refinement_points(poles, 0.0, kgrid[-1])
+    k_extra = np.unique(kr[np.isfinite(kr)])
+    return poles, k_extra[k_extra > 0], probe, scale
+
+
+def _column_kernels(spec, m, kgrid, J_m, st, so, pole_info, ext_st, ext_so,
+                    kernel_ff, kernel_strip, kernel_rails, poles_all) -> None:
+    """Fixed-frame kernels of column m from the floor-source samples ``st`` (nR, nS, J+1) and ``so``
+    (n_s, 6, n_y, J_m+1), and the refinement samples ``ext_st`` (nR, n_y, n_extra), ``ext_so``
+    (n_s, 6, n_y, n_extra) at the wavenumbers of ``pole_info`` (:func:`_column_poles`)."""
+    g = spec.grid
+    dk = g.dk
+    n_y, n_s = kernel_ff.shape[0], kernel_strip.shape[1]
     ff = st[2:, 2:]                                   # (n_y, n_y, J+1) floor <- floor
     fr = st[:2, 2:]                                   # (2, n_y, J+1)   rails <- floor
     even = np.concatenate([ff.reshape(-1, kgrid.size), fr.reshape(-1, kgrid.size)])
-    if w == 0.0:
-        # ω = 0: the static kernels; no pole of interest lies on the real axis (static, damped soil)
-        poles = np.zeros(0, complex)
-    else:
-        scale = np.max(np.abs(even), axis=1, keepdims=True)
-        probe = np.sum(even / np.where(scale > 0, scale, 1.0), axis=0)
-        # the strip responses share these poles (poles of the assembled system at this frequency)
-        poles = near_real_poles(kgrid, probe, dk=dk, parity=1, width=SHARP_POLE_WIDTH)
-    poles_all.append(poles)
-    n_ref = 0
-    k_extra = np.zeros(0)
-    ext_st = np.zeros((len(structural), n_y, 0), complex)
-    ext_so = np.zeros((n_s, 6, n_y, 0), complex)
-    if poles.size:
-        kr = refinement_points(poles, 0.0, kgrid[-1])
-        k_extra = np.unique(kr[np.isfinite(kr)])
-        k_extra = k_extra[k_extra > 0]
-        if k_extra.size:
-            need_soil = bool(n_s) and J_m >= 0 and k_extra.min() <= kgrid[J_m]
-            recs = structural + (list(soil) if need_soil else [])
-            est, eso = model.evaluate(k_extra, np.full(k_extra.size, w), sources[2:], recs, factored=need_soil)
-            n_ref = k_extra.size
-            ext_st = est
-            if need_soil:
-                lines, loads = eso
-                ext_so = np.einsum("qclp,lsp->qcsp", lines, loads)
+    poles, k_extra, probe, scale = pole_info
     sep = np.asarray(spec.separations, float)
     off = np.asarray(spec.offsets, float)
     ne = k_extra.size
@@ -429,7 +449,7 @@ def _column_kernels(model, spec, m, kgrid, J_m, st, so, sources, structural, soi
             sharp.append(refine_poles(np.concatenate([kgrid[near_k], k_extra[near_e]]),
                                       np.concatenate([probe[near_k], ext_probe[near_e]]), cl))
         poles = np.concatenate(sharp)
-        poles_all[-1] = poles
+    poles_all.append(poles)
     ext_even = np.concatenate([ext_st[2:].reshape(n_y * n_y, ne), ext_st[:2].reshape(2 * n_y, ne)])
     h = _transform_family(kgrid, even, sep, poles, k_extra, ext_even, 1, dk)
     kernel_ff[:, :, m] = h[: n_y * n_y].reshape(n_y, n_y, sep.size)
@@ -446,4 +466,3 @@ def _column_kernels(model, spec, m, kgrid, J_m, st, so, sources, structural, soi
                                    Fe.reshape(Fs.shape[0] * Fs.shape[1] * Fs.shape[2], int(in_s.sum())), par, dk)
             hs = hs.reshape(n_s, len(comps), n_y, off.size)
             kernel_strip[:, :, comps, m] = np.moveaxis(hs, 2, 0).astype(np.complex64)
-    return n_ref
