@@ -1,8 +1,8 @@
-"""The built-in jobs of the ``tunnelvib`` command line: ``pip`` (alias ``run``), ``passby``, ``info``.
+"""The built-in jobs of the ``tunnelvib`` command line: ``pip`` (alias ``run``), ``passby``, ``case``, ``info``.
 
 Only the command-line glue lives here (options and the mapping of parsed options onto a config); it imports
 no numerics, so that building the parser stays instant. The jobs themselves: :mod:`optim.jobs`
-(PiP point load), :mod:`optim.passby_job`, :mod:`optim.info_job`.
+(PiP point load), :mod:`optim.passby_job`, :mod:`optim.case` (case files), :mod:`optim.info_job`.
 """
 from __future__ import annotations
 
@@ -59,6 +59,30 @@ register(Job(
     "of the seed's two-car train and the pass-by at x = 0 of rail 1, the floor at y = 3.55 m and the soil "
     "receiver s10 (r = 12 m, theta = pi/2). Green's functions are cached in OUT/cache; a rerun resumes.",
     add_arguments=_passby_arguments, config_from_args=_passby_config, kernels=PASSBY_KERNELS,
+))
+
+
+# ---- case: case files ---------------------------------------------------------------------------------
+def _case_arguments(p) -> None:
+    p.add_argument("case", nargs="?", metavar="CASE", help="a preset (H20, H25, S20, S25) or a .toml case file")
+    p.add_argument("--example", action="store_true", help="print a commented case file (seed case H25) to stdout")
+    p.add_argument("--quick", action="store_true", help="with a preset: its coarse variant")
+
+
+def _case_config(args):
+    from .case import case_job_config
+
+    return case_job_config(args)
+
+
+register(Job(
+    "case", "optim.case:CaseJobConfig", "optim.case:case_job",
+    help="check a case file and print it resolved, or print a commented template (--example)",
+    description="CASE is a preset (H20, H25, S20, S25) or a TOML case file: soil, tunnel, floor, track, train, "
+    "speed and grid, unevenness, strip, design variables and bounds, GA settings. `tunnelvib case --example > "
+    "case.toml` writes a commented template (seed case H25); `tunnelvib case FILE` validates FILE and prints the "
+    "resolved case. An invalid case exits with status 2 and one line on stderr naming the key.",
+    add_arguments=_case_arguments, config_from_args=_case_config, writes_files=False,
 ))
 
 

@@ -85,8 +85,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``tunnelvib`` console script; returns the exit code.
 
-    0 success; 1 invalid parameters (reported by the library); 2 bad command line or an output folder that
-    cannot be written; 130 interrupted (Ctrl-C: finished chunks stay cached, the same command resumes).
+    0 success; 1 invalid parameters (reported by the library); 2 bad command line, an invalid case (file)
+    (``optim.case.CaseError``) or an output folder that cannot be written; 130 interrupted (Ctrl-C: finished
+    chunks stay cached, the same command resumes).
     """
     from optim.jobtools import OutputDirError, compile_notice, prepare_out_dir
     from optim.registry import get_job
@@ -107,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except ValueError as exc:  # invalid parameters reported by the library: a message, not a traceback
         print(f"tunnelvib {args.command}: error: {exc}", file=sys.stderr)
-        return 1
+        return getattr(exc, "exit_code", 1)  # optim.case.CaseError: an invalid case (file) exits with 2
     print(result.summary)
     return 0
 
