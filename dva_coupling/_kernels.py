@@ -77,12 +77,13 @@ def _coupled_kernel(h, kstar, z0, z, status):
 
 
 @njit
-def _energy_realisation_kernel(h, kstar, z0, c0, b, p, out, status):
+def _energy_realisation_kernel(h, ksolve, kstar, z0, c0, b, p, out, status):
     """Energy per frequency of the strip with absorbers, one realisation.
 
-    e[w] = c0[w] + 2 Re(b[w]ᴴ f) + fᴴ p[w] f,  f = kstar[w] ⊙ (I − h[w] diag(kstar[w]))⁻¹ z0[w].
+    e[w] = c0[w] + 2 Re(b[w]ᴴ f) + fᴴ p[w] f,  f = kstar[w] ⊙ (I − h[w] diag(ksolve[w]))⁻¹ z0[w]
+    (ksolve = kstar: seed Eq. 29 with K_d*; ksolve = k_d reproduces the equation as printed).
 
-    h, p : complex128 (n_w, n_a, n_a); kstar, z0, b : complex128 (n_w, n_a); c0 : float64 (n_w,);
+    h, p : complex128 (n_w, n_a, n_a); ksolve, kstar, z0, b : complex128 (n_w, n_a); c0 : float64 (n_w,);
     out : float64 (n_w,); status : int64 (n_w,) (1: singular).
     """
     n_w, n_a = kstar.shape
@@ -91,7 +92,7 @@ def _energy_realisation_kernel(h, kstar, z0, c0, b, p, out, status):
     for w in range(n_w):
         for i in range(n_a):
             for j in range(n_a):
-                a[i, j] = -h[w, i, j] * kstar[w, j]
+                a[i, j] = -h[w, i, j] * ksolve[w, j]
             a[i, i] += 1.0
             x[i, 0] = z0[w, i]
         status[w] = _lu_solve(a, x)
@@ -112,10 +113,10 @@ def _energy_realisation_kernel(h, kstar, z0, c0, b, p, out, status):
 
 
 @njit
-def _energy_expected_kernel(h, kstar, c0, xm, p, czz, out, status):
+def _energy_expected_kernel(h, ksolve, kstar, c0, xm, p, czz, out, status):
     """Expected energy per frequency of the strip with absorbers over the random profiles.
 
-    e[w] = c0[w] + 2 Re tr(D X[w]) + Re tr(Dᴴ p[w] D czz[w]),  D = diag(kstar) (I − h diag(kstar))⁻¹,
+    e[w] = c0[w] + 2 Re tr(D X[w]) + Re tr(Dᴴ p[w] D czz[w]),  D = diag(kstar) (I − h diag(ksolve))⁻¹,
     with X = E[z⁰ s⁰ᴴ] W A and czz = E[z⁰ z⁰ᴴ] (docs/theory.md §7, absorber stage).
 
     h, xm, p, czz : complex128 (n_w, n_a, n_a); kstar : complex128 (n_w, n_a); c0 : float64 (n_w,).
@@ -127,7 +128,7 @@ def _energy_expected_kernel(h, kstar, c0, xm, p, czz, out, status):
     for w in range(n_w):
         for i in range(n_a):
             for j in range(n_a):
-                a[i, j] = -h[w, i, j] * kstar[w, j]
+                a[i, j] = -h[w, i, j] * ksolve[w, j]
                 d[i, j] = 0.0
             a[i, i] += 1.0
             d[i, i] = 1.0

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -118,7 +118,8 @@ def precompute_floor_host(model, grid: MovingFrameGrid, *, train: Train | None =
                           floor_points, excitation: str = "expected", track_class: int = 3, seed: int = 1,
                           f_max: float = 80.0, tol: float = 1e-4, separation_step: float = 0.5,
                           max_separation: float = 112.0, offset_step: float = 0.25, max_offset: float = 56.0,
-                          lattice: LatticeGreens | None = None, progress=None) -> FloorHostCase:
+                          lattice: LatticeGreens | None = None, naive_kernels: bool = False,
+                          progress=None) -> FloorHostCase:
     """Green's functions, forces and anti-diagonal responses of one case (module docstring).
 
     Parameters
@@ -172,9 +173,9 @@ def precompute_floor_host(model, grid: MovingFrameGrid, *, train: Train | None =
         int(round(chk.positive("max_offset", max_offset, "m") / offset_step)) + 1))
     kst = structural_k_window(model, v, wmax, float(np.max(np.abs(grid.k))), tol, ys, ys)
     spec = LatticeSpec(grid, ys, tuple((strip.radius, t) for t in strip.thetas), wmax, 2 * math.pi * f_max, kst,
-                       seps, offs, tol=tol)
+                       seps, offs, tol=tol, naive_kernels=naive_kernels)
     if lattice is not None:
-        if lattice.spec != spec:
+        if lattice.spec != spec and not (naive_kernels is False and lattice.spec == replace(spec, naive_kernels=True)):
             raise ValueError("precompute_floor_host: the given lattice was computed for another grid, band, strip, "
                              "floor positions or kernel grid")
         lat = lattice

@@ -43,6 +43,10 @@ __all__ = ["EnergyObjective", "SEED_FLOOR_POINTS", "QUICK", "save_objective", "l
 SEED_FLOOR_POINTS = tuple(-4.95 + 0.5 * i for i in range(20))
 #: the coarse case for tests and smoke runs: grid, band, floor positions, strip receivers
 QUICK = {"n": 512, "dt": 1.0 / 80.0, "f_max": 35.0, "floor_points": SEED_FLOOR_POINTS[::2], "n_strip": 11}
+#: readings of the seed's coupling equations (docs/theory.md §10 items 3 and 11): ours, and three ways of
+#: taking them as printed — Eq. 28 summed on the pass-by grid (the absorber row's periodic images at the window
+#: length), K_d for K_d* in the solve of Eq. 29, and Eq. 26 without its 1/v
+READINGS = ("corrected", "lattice_sum", "K_d", "no_1_over_v")
 #: geometries kept in the per-geometry cache (each ~10 MB for 15 absorbers on the seed grid)
 GEOMETRY_CACHE = 96
 
@@ -77,8 +81,9 @@ class EnergyObjective:
 
     def __init__(self, model, speed, *, grid=None, seed=None, excitation="realisation", quick=False, train=None,
                  track_class=3, strip=None, floor_points=None, f_max=None, tol=1e-4, max_separation=112.0,
-                 max_offset=56.0, offset_step=0.5, lattice=None, progress=None):
+                 max_offset=56.0, offset_step=0.5, lattice=None, reading="corrected", progress=None):
         chk.one_of("excitation", excitation, ("realisation", "expected"))
+        self.reading = chk.one_of("reading", reading, READINGS)
         if excitation == "realisation":
             if seed is None:
                 raise ValueError("EnergyObjective: excitation='realisation' needs a profile seed (a non-negative integer)")
@@ -98,7 +103,7 @@ class EnergyObjective:
                                           excitation=excitation, track_class=track_class, seed=seed or 0,
                                           f_max=f_max, tol=tol, max_separation=max_separation,
                                           max_offset=max_offset, offset_step=offset_step, lattice=lattice,
-                                          progress=progress)
+                                          naive_kernels=reading == "lattice_sum", progress=progress)
         self._init_args = dict(grid=grid, train=train, track_class=track_class, strip=strip, floor_points=floor_points,
                                f_max=f_max, tol=tol, max_separation=max_separation, max_offset=max_offset,
                                offset_step=offset_step)
@@ -134,10 +139,10 @@ class EnergyObjective:
         """Load from a folder written by :meth:`save` (:func:`load_objective`)."""
         return load_objective(path, mmap=mmap, verify=verify)
 
-    def with_excitation(self, excitation: str, seed=None) -> "EnergyObjective":
-        """The same case with another excitation or profile seed, reusing the Green's functions."""
+    def with_excitation(self, excitation: str, seed=None, reading=None) -> "EnergyObjective":
+        """The same case with another excitation, profile seed or reading, reusing the Green's functions."""
         return EnergyObjective(self.model, self.speed, seed=seed, excitation=excitation,
-                               lattice=self.case.lattice, **self._init_args)
+                               lattice=self.case.lattice, reading=reading or self.reading, **self._init_args)
 
     @property
     def frequency(self) -> np.ndarray:
@@ -196,10 +201,15 @@ class EnergyObjective:
         lat = c.lattice
         M = c.omega.size
         sep = self._sep_index(xd[:, None] - xd[None, :])
-        H = lat.kernel_ff[iy[:, None], iy[None, :], 1:, sep]          # (n_a, n_a, M)
+        naive = self.reading == "lattice_sum"
+        kff = lat.kernel_ff_naive if naive else lat.kernel_ff
+        kst = lat.kernel_strip_naive if naive else lat.kernel_strip
+        krl = lat.kernel_rails_naive if naive else lat.kernel_rails
+        zs = self.speed if self.reading == "no_1_over_v" else 1.0   # Eq. 26 without 1/v: z⁰ v times larger
+        H = kff[iy[:, None], iy[None, :], 1:, sep].astype(complex)    # (n_a, n_a, M)
         H = np.ascontiguousarray(np.moveaxis(H, -1, 0))
         off = self._off_index(xd)
-        A = lat.kernel_strip[iy, :, :, 1:, off].astype(complex)         # (n_a, n_θ, 6, M): source at x_d
+        A = kst[iy, :, :, 1:, off].astype(complex)                     # (n_a, n_θ, 6, M): source at x_d
         # receiver at 0, source at x_d: offset −x_d; the table holds offsets ≥ 0, parity for the others
         sign = np.where(xd[:, None] > 0, SOIL_PARITY[None, :], 1)      # (n_a, 6)
         A = np.moveaxis(A * sign[:, None, :, None], 0, -1)              # (n_θ, 6, M, n_a)
@@ -207,8 +217,8 @@ class EnergyObjective:
         WA = _weights_blocks_m(self._c, A)
         P = np.einsum("mtca,mtcb->mab", np.conj(A), WA)
         geo = {"xd": xd, "iy": iy, "H": H, "P": np.ascontiguousarray(P), "A": A,
-               "Gr": np.moveaxis(lat.kernel_rails[iy, :, 1:, off], 0, -1)}  # (2, M, n_a)
-        z0 = np.stack([self._z0(i, x) for i, x in zip(iy, xd)], axis=-1)   # (n_exc, M, n_a)
+               "Gr": np.moveaxis(krl[iy, :, 1:, off], 0, -1)}  # (2, M, n_a)
+        z0 = zs * np.stack([self._z0(i, x) for i, x in zip(iy, xd)], axis=-1)   # (n_exc, M, n_a)
         if self.excitation == "realisation":
             geo["z0"] = np.ascontiguousarray(z0[0].astype(complex))
             s0 = np.moveaxis(self._s0, -1, 0)                             # (M, n_θ, 6)
@@ -218,7 +228,7 @@ class EnergyObjective:
             czz = np.empty((M, n_a, n_a), complex)
             for a in range(n_a):
                 for b in range(n_a):
-                    czz[:, a, b] = self._czz_sep(iy[a], iy[b], xd[a] - xd[b])
+                    czz[:, a, b] = zs**2 * self._czz_sep(iy[a], iy[b], xd[a] - xd[b])
             geo["czz"] = czz
             # X = E[z⁰ s⁰ᴴ] W A: z⁰ per bin = floor_resp e^{−ik x_d}; s⁰ per bin = strip_resp
             J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
@@ -228,7 +238,7 @@ class EnergyObjective:
             for a in range(n_a):
                 za = c.floor_resp[:, iy[a], :, J - Js: J + Js + 1] * np.exp(-1j * kk * xd[a]).astype(np.complex64)
                 X[:, a, :] = np.einsum("emp,emp,empb->mb", c.weight[:, :, J - Js: J + Js + 1], za, sW)
-            geo["X"] = X
+            geo["X"] = zs * X
         self._geo[key] = geo
         while len(self._geo) > GEOMETRY_CACHE:
             self._geo.popitem(last=False)
@@ -243,13 +253,14 @@ class EnergyObjective:
         g = self._geometry(rows)
         _, _, md, kd, cd, _ = layout_arrays(rows)
         ks = np.ascontiguousarray(dynamic_stiffness(md, kd, cd, self.case.omega))
+        ksolve = np.ascontiguousarray(np.broadcast_to(kd.astype(complex), ks.shape)) if self.reading == "K_d" else ks
         M = ks.shape[0]
         out = np.empty(M)
         status = np.zeros(M, np.int64)
         if self.excitation == "realisation":
-            _energy_realisation_kernel(g["H"], ks, g["z0"], self._c0, g["b"], g["P"], out, status)
+            _energy_realisation_kernel(g["H"], ksolve, ks, g["z0"], self._c0, g["b"], g["P"], out, status)
         else:
-            _energy_expected_kernel(g["H"], ks, self._c0, g["X"], g["P"], g["czz"], out, status)
+            _energy_expected_kernel(g["H"], ksolve, ks, self._c0, g["X"], g["P"], g["czz"], out, status)
         if np.any(status):
             raise ValueError("EnergyObjective: the host-absorber system is singular at "
                              f"f = {self.frequency[np.flatnonzero(status)[0]]:.4g} Hz (undamped absorber at an undamped "
@@ -307,6 +318,35 @@ class EnergyObjective:
             bands=bands, band_energy=band_energies(self.frequency, e0.sum(1), bands),
             band_energy_with=band_energies(self.frequency, e1.sum(1), bands), t=t, power=p0, power_with=p1,
             excitation=self.excitation)
+
+    def velocity_mean_square(self, layout):
+        """Per frequency and strip receiver, the contribution to the mean-square radial soil velocity over the
+        grid's window T, 2|V_r(f_m)|² Δf / T [(m/s)²], without and with ``layout`` (expected: averaged over
+        the profiles); shapes (M, n_θ). Sum over a band for its one-third-octave level."""
+        rows = as_layout(layout)
+        g = self._geometry(rows)
+        _, _, md, kd, cd, _ = layout_arrays(rows)
+        c, w = self.case, self.case.omega
+        ks = dynamic_stiffness(md, kd, cd, w)
+        df = c.grid.domega / (2 * math.pi)
+        fac = 2.0 * df / c.grid.duration
+        if self.excitation == "realisation":
+            f = ks * couple(g["H"], ks, g["z0"])
+            u0 = np.moveaxis(self._s0, -1, 0)[:, :, 0]                       # (M, n_θ) u_r [m s]
+            u1 = u0 + np.einsum("mta,ma->mt", g["A"][:, :, 0], f)
+            return fac * np.abs(w[:, None] * u0) ** 2, fac * np.abs(w[:, None] * u1) ** 2
+        J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
+        sl = slice(J - Js, J + Js + 1)
+        D = ks[:, :, None] * np.linalg.solve(np.eye(ks.shape[1])[None] - g["H"] * ks[:, None, :],
+                                             np.broadcast_to(np.eye(ks.shape[1]), g["H"].shape))
+        zfull = np.stack([c.floor_resp[:, i] * np.exp(-1j * c.k * x) for i, x in zip(g["iy"], g["xd"])], -1)
+        fa = np.einsum("mab,empb->empa", D, zfull)                            # absorber forces per bin
+        ua = np.einsum("mta,empa->etmp", g["A"][:, :, 0], fa)                 # their u_r at the strip
+        u0 = np.zeros_like(ua)
+        u0[..., sl] = np.moveaxis(c.strip_resp[:, :, 0], 1, 1)
+        ms0 = np.einsum("emp,etmp->mt", c.weight, np.abs(u0) ** 2)
+        ms1 = np.einsum("emp,etmp->mt", c.weight, np.abs(u0 + ua) ** 2)
+        return fac * w[:, None] ** 2 * ms0, fac * w[:, None] ** 2 * ms1
 
     def _expected_by_theta(self, g, ks):
         """Expected energy per (m, θ) with and without absorbers (bin sums; for evaluate only)."""

@@ -1,4 +1,4 @@
-"""The built-in jobs of the ``tunnelvib`` command line: ``pip`` (alias ``run``), ``passby``, ``case``, ``info``.
+"""The built-in jobs of the ``tunnelvib`` command line: ``run`` (the main job), ``pip``, ``passby``, ``case``, ``info``.
 
 Only the command-line glue lives here (options and the mapping of parsed options onto a config); it imports
 no numerics, so that building the parser stays instant. The jobs themselves: :mod:`optim.jobs`
@@ -35,7 +35,39 @@ register(Job(
     "balance. Results are cached per frequency chunk in OUT/cache; a rerun resumes.",
     add_arguments=_pip_arguments, config_from_args=_pip_config, kernels=PIP_KERNELS,
 ))
-alias("run", "pip")  # `tunnelvib run` (README) until the absorber-design job takes the name
+
+
+# ---- run: the main job, absorber design for a case ---------------------------------------------------------
+def _run_arguments(p) -> None:
+    p.add_argument("case", nargs="?", default="H25", metavar="CASE",
+                   help="a preset (H20, H25, S20, S25; default H25) or a .toml case file (tunnelvib case --example)")
+    p.add_argument("--quick", action="store_true", help="with a preset: its coarse variant and a short GA (< 1 min)")
+    p.add_argument("--excitation", choices=("expected", "realisation"), default=None,
+                   help="override the case's excitation: the expected energy over random profiles (default of the "
+                   "presets) or the seed's single profile realisation")
+    p.add_argument("--workers", type=nonnegative_int, default=0, metavar="N",
+                   help="local worker processes for the GA populations (default 0: serial)")
+
+
+def _run_config(args):
+    from .case import load_case
+    from .design_job import DesignConfig
+
+    case = load_case(args.case, quick=args.quick)
+    if args.excitation:
+        case = case.with_(excitation=args.excitation)
+    return DesignConfig(case, workers=args.workers)
+
+
+register(Job(
+    "run", "optim.design_job:DesignConfig", "optim.design_job:design_job",
+    help="design absorber rows for a case end to end: Green's functions, forces, GA, final pass-by (main job)",
+    description="The main job: the energy radiated upwards through the strip with and without absorber rows "
+    "on the tunnel floor (seed 003 §3-§5), a GA over the design space of the case, and the final pass-by with "
+    "and without the optimum (Figs. 11-14, one-third-octave velocity levels, the Table 7 row, summary.json). "
+    "Green's functions and the GA are cached in OUT/cache; a killed run resumes.",
+    add_arguments=_run_arguments, config_from_args=_run_config, kernels=PASSBY_KERNELS,
+))
 
 
 # ---- passby ------------------------------------------------------------------------------------------

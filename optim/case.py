@@ -463,9 +463,10 @@ class Case:
         The seed tunnel, floor and track (Tables 2-5), its two-car train (Table 6, §5.1), FRA class 3, the
         strip of §5.2 and the design space of §4.1, the grid N = 2048, Δt = 1/240 s, 80 Hz.
 
-        ``quick=True``: a coarse case that runs in seconds: N = 512, Δt = 1/60 s (the same window T = 8.53 s and
-        Δf), f_max = 25 Hz, absorber band 20-25 Hz, positions every 1.0 m (every other of the seed's 20),
-        32 damping values, a GA of 16 × 12 generations (1 elite = ceil(0.05 · 16)).
+        ``quick=True``: a coarse case for tests and smoke runs: N = 512, Δt = 1/80 s (window T = 6.4 s),
+        f_max = 35 Hz (the floor modes near 30 Hz stay in), 11 strip receivers, absorber band 20-35 Hz,
+        positions every 1.0 m (every other of the seed's 20), 32 damping values, a GA of 16 × 12 generations
+        (1 elite = ceil(0.05 · 16)).
         """
         if name not in PRESETS:
             near = _nearest(str(name), PRESETS)
@@ -476,8 +477,8 @@ class Case:
         common = dict(name=name, model=seed_case(name), train=Train.preset("seed003"), speed=seed_case_speed(name))
         if not quick:
             return cls(**common)
-        return cls(**common, grid_n=512, grid_dt=1.0 / 60.0, f_max=25.0,
-                   design=DesignSpace(positions=SEED_POSITIONS[::2], f_max=25.0, n_damping=32),
+        return cls(**common, grid_n=512, grid_dt=1.0 / 80.0, f_max=35.0, strip=StripSpec(n_receivers=11),
+                   design=DesignSpace(positions=SEED_POSITIONS[::2], f_max=35.0, n_damping=32),
                    ga=GASettings(population=16, generations=12, elite=1))
 
 

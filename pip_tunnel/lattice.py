@@ -79,6 +79,9 @@ class LatticeSpec:
         Truncation tolerance (soil k window, interpolation check), in (0, 0.1].
     k_interp : float
         Rows with |k| above this may be interpolated in ω [rad/m].
+    naive_kernels : bool
+        Also keep the kernels of the plain k-sums on the grid (no pole subtraction: the periodic images of the
+        absorber row), for the comparison with the seed's Eq. 28 computed on the pass-by grid.
     """
 
     grid: MovingFrameGrid
@@ -91,6 +94,7 @@ class LatticeSpec:
     offsets: tuple
     tol: float = 1e-4
     k_interp: float = QS_K_MIN
+    naive_kernels: bool = False
 
     @property
     def n_struct_rows(self) -> int:
@@ -146,6 +150,9 @@ class LatticeGreens:
     kernel_rails: np.ndarray
     poles: list
     meta: dict = field(default_factory=dict)
+    kernel_ff_naive: np.ndarray | None = None
+    kernel_strip_naive: np.ndarray | None = None
+    kernel_rails_naive: np.ndarray | None = None
 
     # ---- the moving frame, rail sources -------------------------------------------------------------
     def struct_index(self, receiver, rail: int) -> int:
@@ -275,6 +282,8 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
     kernel_ff = np.zeros((n_y, n_y, M + 1, sep.size), np.complex64)
     kernel_strip = np.zeros((n_y, n_s, 6, M + 1, off.size), np.complex64)
     kernel_rails = np.zeros((n_y, 2, M + 1, off.size), complex)
+    naive = ((np.zeros_like(kernel_ff), np.zeros_like(kernel_strip), np.zeros_like(kernel_rails))
+             if spec.naive_kernels else None)
     poles_all = []
     n_points = n_refine = 0
     # interpolated rows on every column they cover
@@ -337,12 +346,17 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
             n_refine += infos[m][1].size
             _column_kernels(spec, m, kgrid, J_ms[m], buf_st[m], buf_so[m][..., : J_ms[m] + 1], infos[m],
                             ext[m][0], ext[m][1], kernel_ff, kernel_strip, kernel_rails, poles_all)
+            if naive is not None:
+                empty = (np.zeros(0, complex), np.zeros(0), None, None)
+                _column_kernels(spec, m, kgrid, J_ms[m], buf_st[m], buf_so[m][..., : J_ms[m] + 1], empty,
+                                ext[m][0][..., :0], ext[m][1][..., :0], *naive, [])
         if progress and (ic + 1) % max(1, len(chunks) // 10) == 0:
             progress(f"lattice: columns {cols[-1] + 1}/{m_struct + 1}, {n_points} points, "
                      f"{time.perf_counter() - t0:.0f} s")
     meta = {"points": n_points, "refinement_points": n_refine, "interpolated_rows": int(rows_i.size),
             "direct_rows": int(direct_rows.size), "seconds": time.perf_counter() - t0, "J_soil": J_soil}
-    return LatticeGreens(spec, labels, struct, strip, kernel_ff, kernel_strip, kernel_rails, poles_all, meta)
+    return LatticeGreens(spec, labels, struct, strip, kernel_ff, kernel_strip, kernel_rails, poles_all, meta,
+                         *(naive or (None, None, None)))
 
 
 def _refine_chunk(model, g, infos, J_ms, kgrid, sources, structural, soil, n_y):
