@@ -62,6 +62,8 @@ class FloorHostCase:
     forces : ndarray(complex), shape (n_exc, 2, n_axles, N)  wheel/rail forces [N s] (per unit Ê for expected)
     c : ndarray(complex), shape (M, n_θ)  strip energy weights (:func:`dva_coupling.energy.strip_weights`)
     meta : dict
+    model, train : the case's model and train (None when loaded from disk)
+    unevenness : ndarray(complex), shape (n_exc, 2, N) or None  profile spectra under the leading axle [m s]
     """
 
     lattice: LatticeGreens
@@ -77,6 +79,9 @@ class FloorHostCase:
     forces: np.ndarray
     c: np.ndarray
     meta: dict
+    model: object = None
+    train: object = None
+    unevenness: np.ndarray | None = None
 
     @property
     def floor_points(self) -> np.ndarray:
@@ -171,7 +176,9 @@ def precompute_floor_host(model, grid: MovingFrameGrid, *, train: Train | None =
         int(round(chk.positive("max_separation", max_separation, "m") / separation_step)) + 1))
     offs = tuple(chk.positive("offset_step", offset_step, "m") * np.arange(
         int(round(chk.positive("max_offset", max_offset, "m") / offset_step)) + 1))
-    kst = structural_k_window(model, v, wmax, float(np.max(np.abs(grid.k))), tol, ys, ys)
+    # the structural window is a property of the model and grid: a given lattice carries it
+    kst = lattice.spec.k_struct if lattice is not None else structural_k_window(
+        model, v, wmax, float(np.max(np.abs(grid.k))), tol, ys, ys)
     spec = LatticeSpec(grid, ys, tuple((strip.radius, t) for t in strip.thetas), wmax, 2 * math.pi * f_max, kst,
                        seps, offs, tol=tol, naive_kernels=naive_kernels)
     if lattice is not None:
@@ -192,7 +199,8 @@ def precompute_floor_host(model, grid: MovingFrameGrid, *, train: Train | None =
     omega = grid.domega * np.arange(1, M + 1)
     meta = dict(lat.meta, seconds_total=time.perf_counter() - t0, omega_tilde_max=wmax, k_struct=kst)
     return FloorHostCase(lat, grid, strip, excitation, omega, resp["k"], resp["floor"], resp["strip"],
-                         resp["rails"], resp["weight"], forces, strip_weights(strip, omega, grid.domega), meta)
+                         resp["rails"], resp["weight"], forces, strip_weights(strip, omega, grid.domega), meta,
+                         model, train, unev)
 
 
 def _antidiagonal_responses(lat, grid, train, forces, ys, excitation, track_class):

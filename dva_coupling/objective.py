@@ -424,7 +424,7 @@ def save_objective(obj: EnergyObjective, path) -> "Path":
     if obj.excitation == "realisation":
         arrays["s0"] = obj._s0
     header = {
-        "excitation": obj.excitation, "seed": obj.seed, "speed": obj.speed,
+        "excitation": obj.excitation, "seed": obj.seed, "speed": obj.speed, "reading": obj.reading,
         "grid": [c.grid.n, c.grid.dt, c.grid.speed],
         "strip": [c.strip.radius, list(c.strip.thetas), c.strip.length, c.strip.quadrature],
         "spec": {"floor_points": list(sp.floor_points), "strip": [list(s) for s in sp.strip],
@@ -443,7 +443,7 @@ def load_objective(path, *, mmap: bool = True, verify: bool = False) -> EnergyOb
     from pip_tunnel.lattice import LatticeSpec
 
     from .floor_host import FloorHostCase
-    from .storage import load_arrays
+    from .storage import StorageError, load_arrays
 
     a, h = load_arrays(path, mmap=mmap, verify=verify)
     grid = MovingFrameGrid(*h["grid"])
@@ -458,6 +458,9 @@ def load_objective(path, *, mmap: bool = True, verify: bool = False) -> EnergyOb
     case = FloorHostCase(lat, grid, strip, h["excitation"], *(a[name] for name in _SAVED), dict(h["meta"]))
     obj = EnergyObjective.__new__(EnergyObjective)
     obj.model, obj.speed, obj.excitation, obj.seed = None, h["speed"], h["excitation"], h["seed"]
+    obj.reading = h.get("reading", "corrected")
+    if obj.reading == "lattice_sum":
+        raise StorageError(f"{path}: objectives with reading 'lattice_sum' are not saved with their naive kernels")
     obj.case, obj._c, obj._c0 = case, np.asarray(a["c"]), np.asarray(a["c0"])
     obj._s0 = np.asarray(a["s0"]) if "s0" in a else None
     obj._geo, obj._zcache, obj._czz, obj._pool = OrderedDict(), {}, {}, None

@@ -243,12 +243,19 @@ def pole_transform(poles, x, a: float, b: float) -> np.ndarray:
 
 @functools.lru_cache(maxsize=16)
 def _trig_table(dk: float, n_k: int, x: tuple, parity: int) -> np.ndarray:
-    """cos(k_j x) (even) or −i sin(k_j x) (odd) on k_j = jΔk, shape (n_k, n_x); cached: one lattice reuses it
-    for every column."""
+    """cos(k_j x) (even) or sin(k_j x) (odd) on k_j = jΔk, real, shape (n_k, n_x); cached: one lattice reuses
+    it for every column."""
     kx = np.outer(dk * np.arange(n_k), np.asarray(x))
-    out = np.cos(kx) if parity > 0 else -1j * np.sin(kx)
+    out = np.cos(kx) if parity > 0 else np.sin(kx)
     out.setflags(write=False)
     return out
+
+
+def _real_matmul(g, t):
+    """g @ t for complex g and real t as two real products (half the arithmetic of a complex product)."""
+    gr = np.ascontiguousarray(g.real)
+    gi = np.ascontiguousarray(g.imag)
+    return gr @ t + 1j * (gi @ t)
 
 
 def kernel_transform(k, f, x, poles=(), residues=None, *, parity: int = 0) -> np.ndarray:
@@ -291,7 +298,9 @@ def kernel_transform(k, f, x, poles=(), residues=None, *, parity: int = 0) -> np
             raise ValueError("kernel_transform with parity needs k[0] = 0")
         n_tab = 256 * (1 + k.size // 256)  # few distinct tables: columns differ in length
         trig = _trig_table(dk, n_tab, tuple(x.tolist()), parity)[: k.size]
-        h = (g * w) @ trig / math.pi
+        h = _real_matmul(g * w, trig) / math.pi
+        if parity < 0:
+            h = -1j * h
     else:
         h = (g * w) @ np.exp(-1j * np.outer(k, x)) / (2.0 * math.pi)
     if z.size:

@@ -231,6 +231,15 @@ def _interp_rows(model, spec, sources, receivers, progress):
     return cand[keep], W[keep], np.moveaxis(vals, 2, 0)
 
 
+def _soil_field(lines, loads):
+    """Soil field per source from the factored form: Σ_l lines (nQ, 6, 8, P) × loads (8, nS, P) → (nQ, 6, nS, P),
+    as one batched matrix product over the points."""
+    nq, nc, nl, n_p = lines.shape
+    a = np.moveaxis(lines.reshape(nq * nc, nl, n_p), -1, 0)          # (P, nQ·6, 8)
+    b = np.moveaxis(loads, -1, 0)                                     # (P, 8, nS)
+    return np.moveaxis(a @ b, 0, -1).reshape(nq, nc, loads.shape[1], n_p)
+
+
 def _soil_window(model, spec, m):
     """K(ω_m) [rad/m] of the strip (module docstring, item 1)."""
     if not spec.strip:
@@ -279,10 +288,14 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
     strip = np.zeros((n_s, 6, 2, J_soil + 1, M + 1), np.complex64)
     sep = np.asarray(spec.separations, float)
     off = np.asarray(spec.offsets, float)
-    kernel_ff = np.zeros((n_y, n_y, M + 1, sep.size), np.complex64)
-    kernel_strip = np.zeros((n_y, n_s, 6, M + 1, off.size), np.complex64)
-    kernel_rails = np.zeros((n_y, 2, M + 1, off.size), complex)
-    naive = ((np.zeros_like(kernel_ff), np.zeros_like(kernel_strip), np.zeros_like(kernel_rails))
+    # kernels are written one column m at a time: column-major memory (m first), exposed in the documented
+    # axis order as views
+    kernel_ff = np.moveaxis(np.zeros((M + 1, n_y, n_y, sep.size), np.complex64), 0, 2)
+    kernel_strip = np.moveaxis(np.zeros((M + 1, n_y, n_s, 6, off.size), np.complex64), 0, 3)
+    kernel_rails = np.moveaxis(np.zeros((M + 1, n_y, 2, off.size), complex), 0, 2)
+    naive = ((np.moveaxis(np.zeros_like(np.moveaxis(kernel_ff, 2, 0)), 0, 2),
+              np.moveaxis(np.zeros_like(np.moveaxis(kernel_strip, 3, 0)), 0, 3),
+              np.moveaxis(np.zeros_like(np.moveaxis(kernel_rails, 2, 0)), 0, 2))
              if spec.naive_kernels else None)
     poles_all = []
     n_points = n_refine = 0
@@ -301,8 +314,9 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
     chunks = [range(c, min(c + COLUMNS_PER_CHUNK, m_struct + 1)) for c in range(0, m_struct + 1, COLUMNS_PER_CHUNK)]
     for ic, cols in enumerate(chunks):
         kcols = [m for m in cols if m <= M]
-        buf_st = {m: np.zeros((nR, len(sources), J + 1), complex) for m in kcols}
-        buf_so = {m: np.zeros((n_s, 6, n_y, J_soil + 1), complex) for m in kcols}
+        # column buffers filled point by point: k first in memory (contiguous writes), used k last (views)
+        buf_st = {m: np.moveaxis(np.zeros((J + 1, nR, len(sources)), complex), 0, -1) for m in kcols}
+        buf_so = {m: np.moveaxis(np.zeros((J_soil + 1, n_s, 6, n_y), complex), 0, -1) for m in kcols}
         pts, soil_pts = [], []
         for m in cols:
             js = direct_rows[(direct_rows >= max(0, m - Q)) & (direct_rows <= min(J, m + Q))]
@@ -325,7 +339,7 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
                     buf_st[mm[i]][:, :, jj[i]] = st[:, :, i]
             if with_soil:
                 lines, loads = so  # (nQ, 6, 8, P), (8, nS, P)
-                field_ = np.einsum("qclp,lsp->qcsp", lines, loads)  # (nQ, 6, nS, P)
+                field_ = _soil_field(lines, loads)  # (nQ, 6, nS, P)
                 strip[:, :, :, jj, mm] = field_[:, :, :2].astype(np.complex64)
                 for i in range(jj.size):
                     buf_so[mm[i]][..., jj[i]] = field_[:, :, 2:, i]
@@ -382,7 +396,7 @@ def _refine_chunk(model, g, infos, J_ms, kgrid, sources, structural, soil, n_y):
         st, so = model.evaluate(k_all[idx], w_all[idx], sources[2:], recs, factored=need)
         st_all[..., idx] = st
         if need:
-            so_all[..., idx] = np.einsum("qclp,lsp->qcsp", so[0], so[1])
+            so_all[..., idx] = _soil_field(so[0], so[1])
     return {m: (st_all[..., c_all == m], so_all[..., c_all == m]) for m in infos}
 
 
@@ -447,7 +461,7 @@ def _column_kernels(spec, m, kgrid, J_m, st, so, pole_info, ext_st, ext_so,
     n_y, n_s = kernel_ff.shape[0], kernel_strip.shape[1]
     ff = st[2:, 2:]                                   # (n_y, n_y, J+1) floor <- floor
     fr = st[:2, 2:]                                   # (2, n_y, J+1)   rails <- floor
-    even = np.concatenate([ff.reshape(-1, kgrid.size), fr.reshape(-1, kgrid.size)])
+    iu, ju = np.triu_indices(n_y)                     # reciprocity: h_ab = h_ba, transform a <= b only
     poles, k_extra, probe, scale = pole_info
     sep = np.asarray(spec.separations, float)
     off = np.asarray(spec.offsets, float)
@@ -464,9 +478,9 @@ def _column_kernels(spec, m, kgrid, J_m, st, so, pole_info, ext_st, ext_so,
                                       np.concatenate([probe[near_k], ext_probe[near_e]]), cl))
         poles = np.concatenate(sharp)
     poles_all.append(poles)
-    ext_even = np.concatenate([ext_st[2:].reshape(n_y * n_y, ne), ext_st[:2].reshape(2 * n_y, ne)])
-    h = _transform_family(kgrid, even, sep, poles, k_extra, ext_even, 1, dk)
-    kernel_ff[:, :, m] = h[: n_y * n_y].reshape(n_y, n_y, sep.size)
+    h = _transform_family(kgrid, ff[iu, ju], sep, poles, k_extra, ext_st[2:][iu, ju], 1, dk)
+    kernel_ff[iu, ju, m] = h
+    kernel_ff[ju, iu, m] = h
     hr = _transform_family(kgrid, fr.reshape(-1, kgrid.size), off, poles, k_extra,
                            ext_st[:2].reshape(2 * n_y, ne), 1, dk)
     kernel_rails[:, :, m] = np.moveaxis(hr.reshape(2, n_y, off.size), 0, 1)

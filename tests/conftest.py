@@ -20,3 +20,21 @@ def anchors_dir() -> Path:
     if not (DATA / "README.md").is_file():
         pytest.fail(f"reference tables not found at {DATA}")
     return DATA
+
+
+@pytest.fixture(scope="session")
+def quick_objective():
+    """The quick H25 energy objective (expected excitation), shared by the absorber-stage tests (built once)."""
+    import warnings
+
+    from dva_coupling import EnergyObjective
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        return EnergyObjective.seed_case("H25", quick=True, excitation="expected")
+
+
+@pytest.fixture(scope="session")
+def quick_realisation(quick_objective):
+    """The same case with the seed's excitation (one profile per rail, seed 1), reusing the Green's functions."""
+    return quick_objective.with_excitation("realisation", seed=1)

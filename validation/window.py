@@ -1,0 +1,65 @@
+"""Window independence of the energy objective: E, E′ and IL when the moving-frame window is doubled.
+
+The moving-frame solution is periodic in x̃ with period L = NΔt·v. The absorber kernels are window-free (one
+row, near-real poles subtracted: pip_tunnel.lattice), the train side is the periodic pass-by of the grid. With
+the deterministic (expected) excitation, E, E′ and IL must change by less than 0.1 dB when N is doubled at
+fixed Δt (issue 10, item 8). Run ``python validation/window.py [--case H25] [--quick] [--n N]``.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+import warnings
+
+from dva_coupling import Absorber, AbsorberRow, EnergyObjective
+from dva_coupling.objective import QUICK
+from pip_tunnel.moving_frame import MovingFrameGrid
+from pip_tunnel.presets import seed_case, seed_case_speed
+
+
+def energies(case: str, n: int, dt: float, f_max: float, floor_points, n_strip: int, row) -> dict:
+    """E, E′ [J] and IL [dB] with the expected excitation on the grid (n, dt)."""
+    v = seed_case_speed(case)
+    from dva_coupling import Strip
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        obj = EnergyObjective(seed_case(case), v, grid=MovingFrameGrid(n, dt, v), excitation="expected",
+                              f_max=f_max, floor_points=floor_points, strip=Strip.upper_half(12.0, n_strip))
+    e0, e1 = obj.energy(), obj.energy(row)
+    return {"n": n, "L_m": n * dt * v, "E": e0, "E_with": e1, "IL": 10 * math.log10(e0 / e1)}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", default="H25", choices=("H20", "H25", "S20", "S25"))
+    ap.add_argument("--quick", action="store_true", help="the quick grid (Δt = 1/80 s, 35 Hz, N = 512 → 1024)")
+    ap.add_argument("--n", type=int, default=None, help="first N (default 2048, quick 512)")
+    args = ap.parse_args(argv)
+    if args.quick:
+        dt, f_max, fp, ns, n0 = QUICK["dt"], QUICK["f_max"], QUICK["floor_points"], QUICK["n_strip"], 512
+    else:
+        from dva_coupling.objective import SEED_FLOOR_POINTS
+
+        dt, f_max, fp, ns, n0 = 1 / 240, 80.0, SEED_FLOOR_POINTS, 21, 2048
+    n0 = args.n or n0
+    row = AbsorberRow(Absorber(800.0, 31.0, 20e3), y=-2.95, spacing=4.5, count=15)
+    rows = []
+    for n in (n0, 2 * n0):
+        t = time.perf_counter()
+        r = energies(args.case, n, dt, f_max, fp, ns, row)
+        rows.append(r)
+        print(f"N = {n:5d} (window L = {r['L_m']:.0f} m): E = {r['E']:.6g} J, E' = {r['E_with']:.6g} J, "
+              f"IL = {r['IL']:.3f} dB  ({time.perf_counter() - t:.0f} s)", flush=True)
+    a, b = rows
+    d_e = 10 * math.log10(b["E"] / a["E"])
+    d_e1 = 10 * math.log10(b["E_with"] / a["E_with"])
+    print(f"doubling N: ΔE = {d_e:+.3f} dB, ΔE' = {d_e1:+.3f} dB, ΔIL = {b['IL'] - a['IL']:+.3f} dB "
+          f"(requirement: each below 0.1 dB in magnitude)")
+    return 0 if max(abs(d_e), abs(d_e1), abs(b["IL"] - a["IL"])) < 0.1 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
