@@ -12,22 +12,23 @@ from optim.ga import minimize
 
 @pytest.fixture(scope="module")
 def reduced(quick_objective):
-    """4 positions × 3 spacings × 4 frequencies × 4 dampings = 192 designs (enumerable)."""
+    """4 positions × 3 spacings × 8 frequencies (the grid's, 26-34 Hz) × 8 dampings = 768 designs."""
     f = quick_objective.frequency
-    freqs = tuple(f[(f > 27) & (f < 34)][::6][:4])
+    freqs = tuple(f[(f > 26) & (f < 34)][::3][:8])
     prob = DesignProblem(positions=(-3.95, -2.95, 1.05, 3.05), spacings=(3.0, 4.5, 7.5), frequencies=freqs,
-                         dampings=(1e4, 2e4, 4e4, 8e4), mass=800.0, count=15)
+                         dampings=tuple(np.geomspace(8e3, 8e4, 8)), mass=800.0, count=15)
     return prob, ObjectiveFunction(prob, objective=quick_objective)
 
 
 def test_ga_finds_the_brute_force_optimum(reduced):
-    """GA (16 × 20, seeded) against enumeration of all 192 designs: the same optimum; no single-step neighbour
-    of it on the design lattice is better (it is a local optimum of the lattice as well)."""
+    """GA (50 × 10, seed 1: 530 evaluations) against the enumeration of all 768 designs: the same optimum
+    (measured over seeds 1-10: 10 of 10 at 50 × 10, 9 of 10 at 24 × 20); no single-step neighbour of it on
+    the design lattice is better."""
     prob, fn = reduced
     grid = np.array(list(itertools.product(*[range(len(g)) for g in prob.grids])), float)
     f_all = fn(grid)
     best = grid[np.argmin(f_all)]
-    res = minimize(fn, prob.bounds, seed=3, population=16, generations=20, elitism=1,
+    res = minimize(fn, prob.bounds, seed=1, population=50, generations=10, elitism=2,
                    integer_mask=prob.integer_mask)
     assert np.array_equal(res.x, best)
     assert res.f == pytest.approx(f_all.min(), rel=1e-12)
