@@ -6,6 +6,8 @@ Seed 003 §3-§4 (Noori et al.), with the corrections of docs/theory.md §10 ite
 * :mod:`~dva_coupling.coupling`: the fixed-frame coupling per frequency (Eqs. 17-30);
 * hosts: :mod:`~dva_coupling.beam` (rail on a rigid floor, closed form; :func:`beam_passby`) and
   :mod:`~dva_coupling.floor_host` (the floor of a double-deck tunnel, from :mod:`pip_tunnel.lattice`);
+* :mod:`~dva_coupling.periodic`: infinite periodic rows on the beam host, Floquet coupling in closed form
+  (:func:`periodic_beam_passby`, :func:`lattice_receptance`);
 * :mod:`~dva_coupling.energy`: the strip, P(t), E, E(θ), ESD, one-third-octave energies, IL (Eqs. 31, 37-39);
 * :mod:`~dva_coupling.objective`: :class:`EnergyObjective` (realisation and expected excitation);
 * :mod:`~dva_coupling.lumped`: the lumped absorber cases of seeds 000-002.
@@ -15,6 +17,8 @@ from .beam import BeamPassby, beam_kernel, beam_passby
 from .coupling import couple, dynamic_stiffness, transmissibility
 from .energy import EnergyResult, Strip, insertion_loss
 from .objective import EnergyObjective
+from .periodic import lattice_receptance, periodic_beam_passby, periodic_plane_wave
 
 __all__ = ["Absorber", "AbsorberRow", "as_layout", "BeamPassby", "beam_kernel", "beam_passby", "couple",
-           "dynamic_stiffness", "transmissibility", "EnergyResult", "Strip", "insertion_loss", "EnergyObjective"]
+           "dynamic_stiffness", "transmissibility", "EnergyResult", "Strip", "insertion_loss", "EnergyObjective",
+           "lattice_receptance", "periodic_beam_passby", "periodic_plane_wave"]

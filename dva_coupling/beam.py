@@ -62,6 +62,20 @@ def beam_kernel(rail: Rail, fastener: Fastener, x, omega) -> np.ndarray:
     return -1j * np.sum(np.where(lower[:, :, None], term, 0.0), axis=1)
 
 
+def kernel_at_distances(rail: Rail, fastener: Fastener, d, omega) -> np.ndarray:
+    """:func:`beam_kernel` at an array of source-receiver distances, shape (n_w,) + d.shape [m/N].
+
+    h depends on |d| only, and the distances within a row of absorbers repeat (a Toeplitz matrix), so each
+    distinct |d| is evaluated once: the same numbers as ``beam_kernel(rail, fastener, d.ravel(), omega)``
+    reshaped (bit for bit: the kernel is evaluated point by point), in O(n_w · distinct) memory rather than
+    O(n_w · d.size · 4).
+    """
+    d = np.asarray(d, float)
+    w = np.asarray(omega, float).ravel()
+    u, inv = np.unique(np.abs(d).ravel(), return_inverse=True)
+    return beam_kernel(rail, fastener, u, w)[:, inv.ravel()].reshape((w.size,) + d.shape)
+
+
 @njit
 def _beam_antidiagonal_kernel(j, dk, dw, ei, m, kf, cf, f, live, xs, out):
     """out[i, p + q] += H̃(k_p, ω̃_q) f[q] e^{−i k_p xs[i]} over grid rows p and the live columns q
@@ -137,7 +151,9 @@ def beam_passby(rail, fastener, rows, grid, load, receivers=(0.0,)) -> BeamPassb
     fastener : pip_tunnel.Fastener
         Its stiffness and damping per metre form the (grounded) Kelvin foundation.
     rows : AbsorberRow or sequence of AbsorberRow
-        A layout; the rows' ``y`` is ignored (one beam). Finite rows only.
+        A layout; the rows' ``y`` is ignored (one beam). Finite rows; or periodic rows only (``count=None``,
+        one period), which are handed to :func:`dva_coupling.periodic.periodic_beam_passby` (Floquet coupling;
+        its default ``neighbours`` sets which absorbers ``host`` and ``mass`` report).
     grid : MovingFrameGrid
         Pass-by grid; ``grid.speed`` is the load speed, ``grid.t`` the time axis of ``load``.
     load : array_like(float), shape (N,)
@@ -160,7 +176,10 @@ def beam_passby(rail, fastener, rows, grid, load, receivers=(0.0,)) -> BeamPassb
         raise ValueError(f"grid must be a MovingFrameGrid, got {type(grid).__name__}")
     lay = as_layout(rows)
     if any(r.periodic for r in lay):
-        raise ValueError("beam_passby takes finite rows (count >= 1); periodic rows: dva_coupling.periodic")
+        # all rows periodic (as_layout refuses a mix); imported here because dva_coupling.periodic imports beam
+        from .periodic import periodic_beam_passby
+
+        return periodic_beam_passby(rail, fastener, lay, grid, load, receivers)
     xd, _, md, kd, cd, _ = layout_arrays(lay)
     if np.unique(np.round(xd, 9)).size != xd.size:
         raise ValueError("beam_passby: two absorbers at the same x on the one beam (rows overlap); move a row")
@@ -176,10 +195,10 @@ def beam_passby(rail, fastener, rows, grid, load, receivers=(0.0,)) -> BeamPassb
     xs = np.concatenate([xd, xr])
     u0 = beam_passby_spectra(rail, fastener, grid, spec, xs)
     w = grid.domega * (np.arange(2 * grid.n - 1) - grid.n)
-    h = beam_kernel(rail, fastener, (xd[:, None] - xd[None, :]).ravel(), w).reshape(w.size, xd.size, xd.size)
+    h = kernel_at_distances(rail, fastener, xd[:, None] - xd[None, :], w)
     ks = dynamic_stiffness(md, kd, cd, w)
     z = couple(h, ks, u0[: xd.size].T)                                      # (n_w, n_a)
-    g = beam_kernel(rail, fastener, (xr[:, None] - xd[None, :]).ravel(), w).reshape(w.size, xr.size, xd.size)
+    g = kernel_at_distances(rail, fastener, xr[:, None] - xd[None, :], w)
     ur = u0[xd.size:].T + np.einsum("wra,wa->wr", g, ks * z)
     zc = transmissibility(md, kd, cd, w) * z
 
