@@ -76,12 +76,13 @@ def test_presets_hold_the_seed_values():
 
 
 def test_quick_preset_is_coarse_and_consistent():
-    """quick: N = 512, dt = 1/60 s, 25 Hz, every other seed position (1.0 m apart), 32 dampings, GA 16 x 12; the
-    absorber band is cut to the computed band, and the window still holds the train."""
+    """quick: N = 512, dt = 1/80 s, 35 Hz (the floor modes near 30 Hz stay in), 11 strip receivers, every other
+    seed position (1.0 m apart), 32 dampings, GA 16 x 12; the absorber band is cut to the computed band, and the
+    window still holds the train."""
     q = Case.preset("S25", quick=True)
-    assert (q.grid_n, q.grid_dt, q.f_max) == (512, 1 / 60, 25.0)
+    assert (q.grid_n, q.grid_dt, q.f_max, q.strip.n_receivers) == (512, 1 / 80, 35.0, 11)
     assert len(q.design.positions) == 10 and np.allclose(np.diff(q.design.positions), 1.0)
-    assert (q.design.n_damping, q.design.f_max, q.ga.population, q.ga.generations) == (32, 25.0, 16, 12)
+    assert (q.design.n_damping, q.design.f_max, q.ga.population, q.ga.generations) == (32, 35.0, 16, 12)
     assert q.grid.length > q.train.length
     assert q.model == Case.preset("S25").model
 

@@ -39,11 +39,11 @@ def fake_job():
     del JOBS["fake"]
 
 
-def test_builtin_jobs_and_the_run_alias():
-    """pip, passby, info are registered; `run` is an alias of pip (README's `tunnelvib run`); every registered
-    job is a subcommand."""
-    assert {"pip", "passby", "info"} <= set(JOBS)
-    assert ALIASES["run"] == "pip" and get_job("run") is JOBS["pip"]
+def test_builtin_jobs_and_the_main_job():
+    """run (the main job, absorber design), pip, passby, case, info are registered; every registered job is a
+    subcommand."""
+    assert {"run", "pip", "passby", "case", "info"} <= set(JOBS)
+    assert "run" not in ALIASES and get_job("run").config_type.__name__ == "DesignConfig"
     assert get_job("pip").config_type.__name__ == "PointLoadConfig"
     assert get_job("passby").run.__name__ == "passby_job"
     sub = next(a for a in build_parser()._actions if a.dest == "command")
@@ -63,15 +63,16 @@ def test_a_registered_job_becomes_a_command(fake_job, tmp_path, capsys):
 
 
 def test_a_new_job_takes_over_an_alias():
-    """The absorber-design job will be called `run`: registering it drops the alias run -> pip."""
+    """Registering a job under a name that is an alias drops the alias (how `run` took over from `pip`)."""
+    registry.alias("fake_alias", "pip")
     try:
-        register(Job("run", _Cfg, _fake_run, help="new main job"))
-        assert "run" not in ALIASES and get_job("run").help == "new main job"
+        register(Job("fake_alias", _Cfg, _fake_run, help="new job"))
+        assert "fake_alias" not in ALIASES and get_job("fake_alias").help == "new job"
         sub = next(a for a in build_parser()._actions if a.dest == "command")
-        assert sub.choices["run"] is not sub.choices["pip"]
+        assert sub.choices["fake_alias"] is not sub.choices["pip"]
     finally:
-        JOBS.pop("run", None)
-        registry.alias("run", "pip")
+        JOBS.pop("fake_alias", None)
+        ALIASES.pop("fake_alias", None)
 
 
 def test_lazy_references_are_imported_on_use_only():

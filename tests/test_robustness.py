@@ -155,7 +155,7 @@ SEED_CALLS = {
     "CuttingLoad": lambda s: CuttingLoad(seed=s),
     "identify_primary": lambda s: identify_primary([0, 1, 2, 3], [60, 55, 50, 45], seed=s),
     "ga.minimize": lambda s: minimize(lambda x: x[:, 0], [[0.0, 1.0]], seed=s, population=4, generations=0),
-    "PassbyConfig": lambda s: PassbyConfig(seed=s),
+    "PassbyConfig": lambda s: PassbyConfig.seed_case("H25", quick=True, seed=s),
     "run_passby": lambda s: run_passby(MODEL, MovingFrameGrid(64, 0.01, 20.0), seed=s),
 }
 
