@@ -1,8 +1,9 @@
-"""The built-in jobs of the ``tunnelvib`` command line: ``pip`` (alias ``run``), ``passby``, ``info``.
+"""The built-in jobs of the ``tunnelvib`` command line: ``pip`` (alias ``run``), ``passby``, ``info``, ``study``
+and ``study report``.
 
 Only the command-line glue lives here (options and the mapping of parsed options onto a config); it imports
 no numerics, so that building the parser stays instant. The jobs themselves: :mod:`optim.jobs`
-(PiP point load), :mod:`optim.passby_job`, :mod:`optim.info_job`.
+(PiP point load), :mod:`optim.passby_job`, :mod:`optim.info_job`, :mod:`optim.study`, :mod:`optim.study_report`.
 """
 from __future__ import annotations
 
@@ -68,4 +69,73 @@ register(Job(
     help="print the built-in parameters with units and the conventions",
     description="Print the built-in parameters with units and the conventions of docs/design.md §2.",
     writes_files=False,
+))
+
+
+# ---- study, study report ------------------------------------------------------------------------------
+def _positive_int(text: str) -> int:
+    import argparse
+
+    try:
+        v = int(text)
+    except (TypeError, ValueError):
+        v = 0
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return v
+
+
+def _study_arguments(p) -> None:
+    p.add_argument("study_file", metavar="STUDY.toml", help="the study file (format: optim/study_spec.py)")
+    p.add_argument("--dry-run", action="store_true",
+                   help="list the points, which share Green's functions, and the estimated cost; compute nothing")
+    p.add_argument("--workers", type=_positive_int, default=1, metavar="N",
+                   help="local worker processes, one numba/BLAS thread each (default 1: in this process)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--scheduler", metavar="ADDRESS", help="a running dask scheduler (tcp://host:8786)")
+    g.add_argument("--cluster", choices=("local",), help="start a local dask cluster (max(N, 2) workers)")
+    p.add_argument("--cache", metavar="DIR", help="cache root shared by the points (default: the study file's "
+                   "cache_dir, else OUT/cache)")
+    p.add_argument("--retry-failed", action="store_true", help="evaluate again the points recorded as failed")
+
+
+def _study_config(args):
+    from pathlib import Path
+
+    from .study import StudyConfig
+    from .study_spec import Hooks
+
+    return StudyConfig(Path(args.study_file), workers=args.workers, scheduler=args.scheduler, cluster=args.cluster,
+                       dry_run=args.dry_run, retry_failed=args.retry_failed,
+                       cache_dir=None if args.cache is None else Path(args.cache), hooks=Hooks.from_env())
+
+
+register(Job(
+    "study", "optim.study:StudyConfig", "optim.study:study_job",
+    help="batch study over a parameter grid (a TOML study file); `study report DIR` redraws its table",
+    description="Evaluate a fixed absorber layout (kind = layout) or a GA design (kind = design) on every point "
+    "of a grid of cases given by a TOML study file (axes of dotted case keys, product or zip). Each finished "
+    "point is written at once to OUT/points/, so the same command resumes after an interruption; Green's "
+    "functions are shared through OUT/cache. Results: OUT/results.csv, results.npz (results.nc with xarray), "
+    "plots/. `tunnelvib study report OUT` redraws them from the point files.",
+    add_arguments=_study_arguments, config_from_args=_study_config,
+))
+
+
+def _report_arguments(p) -> None:
+    p.add_argument("study_dir", metavar="STUDY_DIR", help="a folder written by `tunnelvib study`")
+
+
+def _report_config(args):
+    from pathlib import Path
+
+    from .study_report import ReportConfig
+
+    return ReportConfig(Path(args.study_dir))
+
+
+register(Job(
+    "study report", "optim.study_report:ReportConfig", "optim.study_report:report_job",
+    help="redraw a study's table (CSV, npz, NetCDF) and plots from its point files",
+    add_arguments=_report_arguments, config_from_args=_report_config, writes_files=False,
 ))

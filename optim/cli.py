@@ -5,11 +5,14 @@ Commands::
     tunnelvib run [--out DIR] [--quick] [--fresh] [--soil hard|soft]
     tunnelvib passby [--case H20|H25|S20|S25] [--out DIR] [--quick] [--seed N] [--fresh]
     tunnelvib info
+    tunnelvib study STUDY.toml [--out DIR] [--dry-run] [--workers N] [--scheduler ADDRESS | --cluster local] [--fresh]
+    tunnelvib study report STUDY_DIR
     tunnelvib --version
 
 ``run`` is the PiP point-load job (:func:`optim.jobs.pip_point_load`), ``passby`` a train pass-by over a seed-003
 case on the double-deck model (:func:`optim.passby_job.seed_passby`), ``info`` prints the built-in parameters and
-the conventions.
+the conventions, ``study`` a batch study over a parameter grid (:mod:`optim.study`) and ``study report`` redraws
+its table and plots (:mod:`optim.study_report`).
 
 Only argparse is imported at module level so that ``tunnelvib --help`` is instant; every command imports
 what it needs when it runs.
@@ -85,21 +88,21 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``tunnelvib`` console script; returns the exit code.
 
-    0 success; 1 invalid parameters (reported by the library); 2 bad command line or an output folder that
-    cannot be written; 130 interrupted (Ctrl-C: finished chunks stay cached, the same command resumes).
+    0 success; 1 invalid parameters (reported by the library); 2 bad command line, a malformed input file it
+    names (:class:`optim.jobtools.InputError`) or an output folder that cannot be written; 130 interrupted (Ctrl-C: finished chunks stay cached, the same command resumes).
     """
-    from optim.jobtools import OutputDirError, compile_notice, prepare_out_dir
-    from optim.registry import get_job
+    from optim.jobtools import InputError, OutputDirError, compile_notice, prepare_out_dir
+    from optim.registry import get_job, join_subcommand
 
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_subcommand(sys.argv[1:] if argv is None else list(argv)))
     job = get_job(args._job)
     try:
         out = prepare_out_dir(args.out) if job.writes_files else None
         config = job.config_from_args(args)
         compile_notice(job.kernels, sys.stderr)
         result = job.run(config, out, fresh=bool(getattr(args, "fresh", False)), log=sys.stderr)
-    except OutputDirError as exc:
+    except (OutputDirError, InputError) as exc:  # the out folder, or a file named on the command line
         print(f"tunnelvib {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -15,7 +15,7 @@ from importlib.util import find_spec
 from pathlib import Path
 from typing import TextIO
 
-__all__ = ["OutputDirError", "prepare_out_dir", "nonnegative_int", "check_nonnegative_int", "Progress",
+__all__ = ["OutputDirError", "InputError", "prepare_out_dir", "nonnegative_int", "check_nonnegative_int", "Progress",
            "write_text", "save_npz", "save_figure", "kernels_cached", "compile_notice", "COMPILE_NOTICE"]
 
 COMPILE_NOTICE = ("compiling the numerical kernels, once per installation (about a minute; later runs load "
@@ -24,6 +24,14 @@ COMPILE_NOTICE = ("compiling the numerical kernels, once per installation (about
 
 class OutputDirError(ValueError):
     """The results folder cannot be created or written (the message names the path and the reason)."""
+
+
+class InputError(ValueError):
+    """A file named on the command line is malformed (a study file, ...): the CLI exits 2 with the message.
+
+    The message names the file, the key and what is allowed. Invalid *values* of the physics stay plain
+    ``ValueError`` (exit 1).
+    """
 
 
 def prepare_out_dir(path) -> Path:

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-__all__ = ["Job", "JobResult", "JOBS", "ALIASES", "register", "alias", "get_job"]
+__all__ = ["Job", "JobResult", "JOBS", "ALIASES", "register", "alias", "get_job", "join_subcommand"]
 
 
 @dataclass
@@ -92,7 +92,9 @@ class Job:
     Parameters
     ----------
     name : str
-        Subcommand name (``tunnelvib NAME``): lower case letters, digits and '-'.
+        Subcommand name (``tunnelvib NAME``): lower case letters, digits and '-'. Two such words separated by
+        one space (``"study report"``) make a sub-subcommand of the job named by the first word: the command
+        line ``tunnelvib study report DIR`` runs it, ``tunnelvib study FILE`` still runs ``study``.
     config_type : type or str
         The frozen config dataclass, or ``"module:Class"`` (imported when first used).
     run : callable or str
@@ -117,8 +119,10 @@ class Job:
     def __init__(self, name: str, config_type, run, help: str, add_arguments: Callable | None = None,
                  config_from_args: Callable | None = None, *, description: str | None = None,
                  writes_files: bool = True, kernels: tuple = ()):
-        if not isinstance(name, str) or not name or not all(c.islower() or c.isdigit() or c == "-" for c in name):
-            raise ValueError(f"Job name must be lower-case letters, digits and '-', got {name!r}")
+        words = name.split(" ") if isinstance(name, str) else [""]
+        if len(words) > 2 or not all(w and all(c.islower() or c.isdigit() or c == "-" for c in w) for w in words):
+            raise ValueError(f"Job name must be lower-case letters, digits and '-' (or two such words for a "
+                             f"sub-subcommand, 'study report'), got {name!r}")
         for what, f in (("add_arguments", add_arguments), ("config_from_args", config_from_args)):
             if f is not None and not callable(f):
                 raise ValueError(f"Job {name}: {what} must be callable or None, got {type(f).__name__}")
@@ -169,6 +173,9 @@ def register(job: Job, *, replace: bool = False) -> Job:
     """
     if not isinstance(job, Job):
         raise ValueError(f"register needs a Job, got {type(job).__name__}")
+    if " " in job.name and job.name.split(" ")[0] not in JOBS:
+        raise ValueError(f"job {job.name!r}: register the job {job.name.split(' ')[0]!r} first (a sub-subcommand "
+                         "belongs to a registered job)")
     if job.name in JOBS and not replace:
         raise ValueError(f"a job named {job.name!r} is registered already (replace=True to replace it)")
     ALIASES.pop(job.name, None)
@@ -183,6 +190,19 @@ def alias(name: str, target: str) -> None:
     if name in JOBS:
         raise ValueError(f"alias {name!r}: a job of that name is registered")
     ALIASES[name] = target
+
+
+def join_subcommand(argv: list[str]) -> list[str]:
+    """``["study", "report", ...]`` -> ``["study report", ...]`` when a job of that two-word name is registered.
+
+    The first token may be an alias of the parent job. Anything else is returned unchanged, so ``tunnelvib
+    study FILE`` stays the ``study`` job (a study file literally named ``report`` is given as ``./report``).
+    """
+    if len(argv) >= 2 and not argv[0].startswith("-"):
+        parent = ALIASES.get(argv[0], argv[0])
+        if f"{parent} {argv[1]}" in JOBS:
+            return [f"{parent} {argv[1]}"] + list(argv[2:])
+    return list(argv)
 
 
 def get_job(name: str) -> Job:

@@ -402,6 +402,20 @@ class Store:
                 pass
         return n
 
+    def trim(self, max_bytes: float | None = None) -> int:
+        """Evict least-recently-used entries until the store holds at most ``max_bytes`` (default: the store's
+        ``max_bytes``; nothing to do when both are None); returns the files deleted.
+
+        For callers that let other code write entries under this root (e.g. a batch study whose point
+        evaluators make their own ``Store`` of the same root) and enforce the size limit afterwards.
+        """
+        limit = self.max_bytes if max_bytes is None else max_bytes
+        if limit is None:
+            return 0
+        if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not limit > 0 or not math.isfinite(limit):
+            raise ValueError(f"Store.trim max_bytes must be a finite number > 0 [bytes] or None, got {limit!r}")
+        return self._evict(keep=None, limit=limit)
+
     def size(self) -> int:
         """Bytes of all entries."""
         return sum(s for _, s, _ in self._files())
@@ -433,16 +447,20 @@ class Store:
                     pass
         return out
 
-    def _evict(self, keep: Path) -> None:
+    def _evict(self, keep: Path | None, limit: float | None = None) -> int:
+        limit = self.max_bytes if limit is None else limit
         files = sorted(self._files(), key=lambda t: t[0])
         total = sum(s for _, s, _ in files)
+        n = 0
         for _, size, p in files:
-            if total <= self.max_bytes:
+            if total <= limit:
                 break
             if p == keep:
                 continue
             try:
                 p.unlink()
+                n += 1
             except FileNotFoundError:
                 pass
             total -= size
+        return n
