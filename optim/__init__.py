@@ -3,8 +3,9 @@
 The CLI (:mod:`optim.cli`) holds no numerics; jobs (:mod:`optim.jobs` for ``tunnelvib run``,
 :mod:`optim.passby_job` for ``tunnelvib passby``) orchestrate library calls, caching and progress. The GA
 (:mod:`optim.ga`) evaluates each population through an injected ``runner(objective, X)`` callable, so a caller
-can supply its own parallel evaluation; the package ships no such runner, and batch studies over parameter
-grids are planned (docs/design.md §1, "In progress"). Problems: seed 002 bolter miner (:mod:`optim.bolter_miner`),
+can supply parallel evaluation (:mod:`optim.runners`: serial, a local process pool, a dask cluster). Batch
+studies over parameter grids: :mod:`optim.study` (``tunnelvib study``, file format in :mod:`optim.study_spec`,
+tables and plots in :mod:`optim.study_report`). Problems: seed 002 bolter miner (:mod:`optim.bolter_miner`),
 seed 000 impact absorbers (:mod:`optim.impact_absorber`).
 
 Exports are resolved lazily so that ``import optim.cli`` (``tunnelvib --help``) imports no numerics.

@@ -5,8 +5,8 @@ The structure follows pymoo's: one public ``minimize`` validates its inputs and 
 polynomial mutation, elitism) are private functions of that generator and plain arrays; evaluation of a
 whole population goes through an injected ``runner(objective, X) -> f`` callable (default: the objective
 called on the whole population). A caller may pass any callable with that signature, for instance one that
-spreads the rows over its own worker processes; the GA does not know, and the package ships no runner of its
-own (batch studies are planned, docs/design.md §1).
+spreads the rows over worker processes (:class:`optim.runners.ProcessRunner`, :class:`optim.runners.DaskRunner`);
+the GA does not know.
 
 Every random draw has a fixed shape that depends only on the settings (never on fitness values or on
 which branch an operator takes), so one seed gives one sequence of draws and a run restarted from a
@@ -277,8 +277,8 @@ def minimize(
     tournament : int
         Tournament size for parent selection (>= 1; 1 is random selection).
     runner : callable or None
-        ``runner(objective, X) -> f`` evaluates a batch (any callable the caller supplies, e.g. one that uses
-        its own worker pool; none is shipped); None calls ``objective(X)`` directly.
+        ``runner(objective, X) -> f`` evaluates a batch (any callable with that signature, e.g. the runners of
+        :mod:`optim.runners`: a local process pool or a dask cluster); None calls ``objective(X)`` directly.
     progress : None, True or callable
         True prints one line per generation to stderr (generation, best, mean, evaluations, elapsed);
         a callable is called as ``progress(generation, best_x, best_f)`` after each generation (also 0).

@@ -263,7 +263,7 @@ def _meta(study: Study, cache_root: Path) -> dict:
 
 
 def run_study(study: Study, out_dir, *, runner=None, fresh: bool = False, retry_failed: bool = False,
-              cache_dir=None, log=None) -> JobResult:
+              cache_dir=None, log=None, plots: bool = True, netcdf: bool = True) -> JobResult:
     """Evaluate every point of ``study`` not finished yet, then write the table and the plots.
 
     Parameters
@@ -283,6 +283,8 @@ def run_study(study: Study, out_dir, *, runner=None, fresh: bool = False, retry_
         Cache root (default: ``study.cache_dir``, else ``OUT/cache``).
     log : text stream, optional
         Progress (default stderr).
+    plots, netcdf : bool
+        Draw the plots / write ``results.nc`` at the end (:func:`optim.study_report.write_report`).
 
     Returns
     -------
@@ -364,7 +366,7 @@ def run_study(study: Study, out_dir, *, runner=None, fresh: bool = False, retry_
             runner.close()
     if limit is not None:
         Store(cache_root).trim(limit)
-    res = write_report(out, log=prog.log)
+    res = write_report(out, log=prog.log, plots=plots, netcdf=netcdf)
     res.chunks_computed, res.chunks_cached = len(results), len(done)
     res.extra.update(computed=len(results), reused=len(done))
     res.summary = (f"{len(results)} points computed now, {len(done)} from earlier runs; "

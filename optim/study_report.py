@@ -338,17 +338,22 @@ def _plots(table: Table, out: Path) -> list:
 
 
 # ---- the report ----------------------------------------------------------------------------------------
-def write_report(study_dir, log=None) -> JobResult:
-    """Redraw ``results.csv``, ``results.npz``, ``results.nc`` (optional) and ``plots/`` from the point files."""
+def write_report(study_dir, log=None, *, plots: bool = True, netcdf: bool = True) -> JobResult:
+    """Redraw ``results.csv``, ``results.npz``, ``results.nc`` (optional) and ``plots/`` from the point files.
+
+    ``plots=False`` / ``netcdf=False`` skip the figures / the NetCDF file (seconds of matplotlib and xarray
+    imports that a caller wanting only the table, e.g. a test, can save).
+    """
     d = Path(study_dir)
     table = load_table(d)
     files = [write_text(d / "results.csv", table.csv_text())]
     arrays = _arrays(table)
     files.append(save_npz(d / "results.npz", arrays))
-    nc = _netcdf(table, arrays, d / "results.nc", log)
+    nc = _netcdf(table, arrays, d / "results.nc", log) if netcdf else None
     if nc is not None:
         files.append(nc)
-    files += _plots(table, d)
+    if plots:
+        files += _plots(table, d)
     status = [r["status"] for r in table.rows]
     counts = {s: status.count(s) for s in ("ok", "failed", "missing")}
     lines = [f"study {table.meta.get('study_file', d)}: {len(status)} points — {counts['ok']} ok, "
@@ -357,7 +362,7 @@ def write_report(study_dir, log=None) -> JobResult:
         if r["status"] == "failed":
             lines.append(f"  point {r['index']} failed: {r['error']}")
     lines.append(f"table: {d / 'results.csv'}, {d / 'results.npz'}" + (f", {nc}" if nc else
-                 " (results.nc: install tunnelvib[netcdf])"))
+                 " (results.nc: install tunnelvib[netcdf])" if netcdf else ""))
     summary = "\n".join(lines) + "\n\n" + table.csv_text(runtime=False)
     files.append(write_text(d / "summary.txt", summary))
     return JobResult(d, files, arrays, summary, extra={"table": table, "counts": counts})

@@ -1,0 +1,68 @@
+"""Wall time of a batch study: serial vs 2 local workers, cold vs warm Green's-function cache.
+
+    python benchmarks/bench_study.py examples/h20_soil_speed.toml [--out bench_study_out] [--workers 2]
+
+Four runs of the whole study, each in a new study folder (so every point is evaluated):
+
+- ``serial cold``: one process, empty cache;
+- ``serial warm``: one process, the cache the first run filled (Green's functions loaded, not computed);
+- ``N workers cold`` / ``N workers warm``: the same on a local pool of N processes (one numba/BLAS thread each).
+
+It prints the wall time of each (the pool's cold run includes starting its workers: numba and numpy imports),
+the speed-up of the pool, and what the warm cache saves. The evaluator and case
+module are the study's defaults (``optim.design_job:evaluate_point``, ``optim.case``) unless the variables
+``TUNNELVIB_STUDY_EVALUATOR`` / ``TUNNELVIB_CASE_MODULE`` name others (e.g. ``tests.study_fakes:evaluate_point``
+and ``tests.study_fakes`` to try the benchmark itself in seconds).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from optim.runners import ProcessRunner, SerialRunner  # noqa: E402
+from optim.study import run_study  # noqa: E402
+from optim.study_spec import load_study  # noqa: E402
+
+
+def _time(study, out: Path, cache: Path, runner) -> tuple[float, dict]:
+    with open(os.devnull, "w") as log:
+        t = time.perf_counter()
+        res = run_study(study, out, runner=runner, cache_dir=cache, log=log, plots=False, netcdf=False)
+        return time.perf_counter() - t, res.extra["counts"]
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("study_file")
+    p.add_argument("--out", default="bench_study_out", help="scratch folder (emptied first)")
+    p.add_argument("--workers", type=int, default=2)
+    a = p.parse_args(argv)
+    study = load_study(a.study_file)
+    root = Path(a.out)
+    shutil.rmtree(root, ignore_errors=True)
+    print(f"{study.path}: {len(study.points)} points, {len(study.groups('greens'))} Green's-function sets; "
+          f"evaluator {study.hooks.evaluator}")
+    rows = []
+    for label, make in (("serial", SerialRunner), (f"{a.workers} workers", lambda: ProcessRunner(a.workers))):
+        cache = root / f"cache-{label.split()[0]}"
+        with make() as runner:
+            for state in ("cold", "warm"):
+                dt, counts = _time(study, root / f"{label.split()[0]}-{state}", cache, runner)
+                rows.append((f"{label} {state}", dt, counts))
+                print(f"  {label + ' ' + state:<18} {dt:8.1f} s   {counts}", flush=True)
+    t = {r[0]: r[1] for r in rows}
+    w = f"{a.workers} workers"
+    print(f"pool speed-up: cold {t['serial cold'] / t[w + ' cold']:.2f}x, warm {t['serial warm'] / t[w + ' warm']:.2f}x;"
+          f" warm cache saves {100 * (1 - t['serial warm'] / t['serial cold']):.0f} % serially")
+    print(f"per point: serial cold {t['serial cold'] / len(study.points):.2f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
