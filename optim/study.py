@@ -146,6 +146,9 @@ class _PointTask:
         rec = {"format": 1, "index": index, "key": key, "values": values, "seed": seed, "results": {},
                "error": None, "host": socket.gethostname(), "pid": os.getpid()}
         t0 = time.perf_counter()
+        if self.echo is not None:
+            print(f"  [point {index}] {', '.join(f'{k} = {v}' for k, v in values.items())} ...", file=self.echo,
+                  flush=True)
         with open(pdir / "log.txt", "a", encoding="utf-8") as fh:
             log = _Tee(fh, self.echo, f"  [point {index}] ")
             try:
@@ -296,6 +299,11 @@ def run_study(study: Study, out_dir, *, runner=None, fresh: bool = False, retry_
 
     from optim.runners import SerialRunner
 
+    try:  # here, once: a missing evaluator must not be recorded as every point failing
+        resolve_ref(study.hooks.evaluator)
+    except (ImportError, AttributeError, ValueError) as exc:
+        raise ValueError(f"the point evaluator {study.hooks.evaluator!r} cannot be imported ({type(exc).__name__}: "
+                         f"{exc}); set Hooks.evaluator / TUNNELVIB_STUDY_EVALUATOR") from None
     prog = Progress(log)
     out = Path(out_dir)
     (out / "points").mkdir(parents=True, exist_ok=True)
@@ -356,9 +364,6 @@ def run_study(study: Study, out_dir, *, runner=None, fresh: bool = False, retry_
         for wave in (leaders, rest):
             if not wave:
                 continue
-            if serial:
-                for p in wave[:1]:
-                    prog(f"point {p.index} ({_values_text(study, p)}) ...")
             items = [(p.index, p.key, p.case, p.seed, p.layout, dict(zip(study.axis_keys, p.values))) for p in wave]
             runner(task, items, on_result=lambda j, rec, w=wave: on_result(j, rec, w))
     finally:

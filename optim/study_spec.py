@@ -459,7 +459,11 @@ def load_study(path, hooks: Hooks | None = None) -> Study:
     cache_dir = st.get("cache_dir")
     if cache_dir is not None and (not isinstance(cache_dir, str) or not cache_dir.strip()):
         raise _err(path, f"study.cache_dir must be a folder path, got {cache_dir!r}")
-    cases = import_module(hooks.case_module)
+    try:
+        cases = import_module(hooks.case_module)
+    except ImportError as exc:
+        raise ValueError(f"the case module {hooks.case_module!r} cannot be imported ({exc}); studies read their "
+                         "cases through it (Hooks.case_module, TUNNELVIB_CASE_MODULE)") from None
     quick = doc.get("quick", False)
     if not isinstance(quick, bool):
         raise _err(path, f"quick must be true or false, got {quick!r}")

@@ -1,4 +1,6 @@
-"""optim.runners: one runner interface for the GA's populations and the studies' points; same results anywhere."""
+"""optim.runners: one runner interface for the GA's populations and the studies' points; same results anywhere.
+
+Also the two-word jobs of optim.registry (`tunnelvib study report`), added with the study command."""
 from __future__ import annotations
 
 import os
@@ -8,7 +10,7 @@ import pytest
 
 from optim.ga import minimize
 from optim.registry import JOBS, Job, join_subcommand, register
-from optim.runners import WORKER_ENV, ProcessRunner, SerialRunner, make_runner, worker_threads
+from optim.runners import WORKER_ENV, MappedArrays, ProcessRunner, SerialRunner, make_runner, worker_threads
 
 
 def rosenbrock(X):
@@ -102,3 +104,29 @@ def test_two_word_jobs_are_sub_subcommands():
         register(Job("nojob sub", "optim.info_job:InfoConfig", "optim.info_job:info", help="x"))
     with pytest.raises(ValueError, match="two such words"):
         Job("a b c", "optim.info_job:InfoConfig", "optim.info_job:info", help="x")
+
+
+class _SumOf:
+    """An objective that needs large precomputed data: it carries their folder, not the arrays."""
+
+    def __init__(self, data):
+        self.data = data
+
+    def __call__(self, X):
+        w = self.data["weights"]
+        return X @ np.asarray(w[: X.shape[1]])
+
+
+def test_large_data_travel_as_memory_mapped_paths(tmp_path):
+    import pickle
+
+    w = np.linspace(0.0, 1.0, 2_000_000)  # 16 MB: refused as an item, fine as a path
+    data = MappedArrays.save(tmp_path / "shared", {"weights": w})
+    obj = _SumOf(data)
+    assert len(pickle.dumps(obj)) < 500
+    X = np.arange(12.0).reshape(6, 2)
+    with ProcessRunner(2) as pool:
+        np.testing.assert_array_equal(pool(obj, X), X @ w[:2])
+    assert isinstance(data["weights"], np.memmap)
+    with pytest.raises(ValueError, match="plain numeric array"):
+        MappedArrays.save(tmp_path / "bad", {"x": np.array([object()])})

@@ -331,3 +331,35 @@ def test_an_invalid_case_value_exits_1_naming_the_key(tmp_path, capsys, monkeypa
     s = study_file(tmp_path, '"soil.young" = [1.0e8, -1.0]')
     assert main(["study", str(s), "--out", str(tmp_path / "out"), "--dry-run"]) == 1
     assert "soil.young must be > 0 Pa" in capsys.readouterr().err
+
+
+def test_a_base_file_is_read_relative_to_the_study_file(tmp_path):
+    (tmp_path / "cases").mkdir()
+    (tmp_path / "cases" / "soft.toml").write_text(
+        "[soil]\nyoung = 1.5e7\ndensity = 1600.0\npoisson = 0.49\n[run]\nspeed = 20.0\nf_max = 80.0\nn_grid = 512\n"
+        '[train]\npreset = "seed003"\n[unevenness]\nclass = 4\nrealisation = "expected"\n[fake]\nfail = false\n')
+    text = study_file(tmp_path, '"layout.mass" = [400.0, 800.0]').read_text()
+    s = tmp_path / "soft.toml"
+    s.write_text(text.replace('base = "H20"\nquick = true\n', 'base_file = "cases/soft.toml"\n'))
+    st = load_study(s, HOOKS)
+    assert [p.case.soil_young for p in st.points] == [1.5e7, 1.5e7] and st.points[1].layout.mass == 800.0
+    # an absorber axis shares Green's functions and, with the expected unevenness, forces too
+    assert len(st.groups("greens")) == 1 and len(st.groups("forces")) == 1 and len(st.points) == 2
+    s.write_text(text.replace('base = "H20"\n', 'base_file = "cases/soft.toml"\n'))
+    with pytest.raises(StudyError, match="quick = true applies to a base preset"):
+        load_study(s, HOOKS)
+    s.write_text(text.replace('base = "H20"\nquick = true\n', 'base_file = "cases/none.toml"\n'))
+    with pytest.raises(StudyError, match="base_file 'cases/none.toml' not found"):
+        load_study(s, HOOKS)
+
+
+def test_a_missing_evaluator_stops_before_any_point_is_recorded(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("TUNNELVIB_CASE_MODULE", HOOKS.case_module)
+    monkeypatch.setenv("TUNNELVIB_STUDY_EVALUATOR", "tests.no_such_module:evaluate_point")
+    s = study_file(tmp_path, AXES_2x2)
+    assert main(["study", str(s), "--out", str(tmp_path / "out")]) == 1
+    assert "point evaluator 'tests.no_such_module:evaluate_point' cannot be imported" in capsys.readouterr().err
+    assert not list((tmp_path / "out" / "points").glob("*.json"))
+    monkeypatch.setenv("TUNNELVIB_CASE_MODULE", "tests.no_such_case_module")
+    assert main(["study", str(s), "--out", str(tmp_path / "out"), "--dry-run"]) == 1
+    assert "case module 'tests.no_such_case_module' cannot be imported" in capsys.readouterr().err
