@@ -58,8 +58,9 @@ def main(argv=None) -> int:
                 print(f"  {label + ' ' + state:<18} {dt:8.1f} s   {counts}", flush=True)
     t = {r[0]: r[1] for r in rows}
     w = f"{a.workers} workers"
-    print(f"pool speed-up: cold {t['serial cold'] / t[w + ' cold']:.2f}x, warm {t['serial warm'] / t[w + ' warm']:.2f}x;"
-          f" warm cache saves {100 * (1 - t['serial warm'] / t['serial cold']):.0f} % serially")
+    print(f"pool speed-up: cold {t['serial cold'] / t[w + ' cold']:.2f}x, "
+          f"warm {t['serial warm'] / t[w + ' warm']:.2f}x; "
+          f"warm cache saves {100 * (1 - t['serial warm'] / t['serial cold']):.0f} % serially")
     print(f"per point: serial cold {t['serial cold'] / len(study.points):.2f} s")
     return 0
 

@@ -1,9 +1,10 @@
-"""The built-in jobs of the ``tunnelvib`` command line: ``pip`` (alias ``run``), ``passby``, ``info``, ``study``
-and ``study report``.
+"""The built-in jobs of the ``tunnelvib`` command line: ``run`` (the main job), ``pip``, ``passby``, ``case``, ``info``,
+``study`` and ``study report``.
 
 Only the command-line glue lives here (options and the mapping of parsed options onto a config); it imports
 no numerics, so that building the parser stays instant. The jobs themselves: :mod:`optim.jobs`
-(PiP point load), :mod:`optim.passby_job`, :mod:`optim.info_job`, :mod:`optim.study`, :mod:`optim.study_report`.
+(PiP point load), :mod:`optim.passby_job`, :mod:`optim.case` (case files), :mod:`optim.info_job`,
+:mod:`optim.study` and :mod:`optim.study_report` (batch studies).
 """
 from __future__ import annotations
 
@@ -36,7 +37,39 @@ register(Job(
     "balance. Results are cached per frequency chunk in OUT/cache; a rerun resumes.",
     add_arguments=_pip_arguments, config_from_args=_pip_config, kernels=PIP_KERNELS,
 ))
-alias("run", "pip")  # `tunnelvib run` (README) until the absorber-design job takes the name
+
+
+# ---- run: the main job, absorber design for a case ---------------------------------------------------------
+def _run_arguments(p) -> None:
+    p.add_argument("case", nargs="?", default="H25", metavar="CASE",
+                   help="a preset (H20, H25, S20, S25; default H25) or a .toml case file (tunnelvib case --example)")
+    p.add_argument("--quick", action="store_true", help="with a preset: its coarse variant and a short GA (< 1 min)")
+    p.add_argument("--excitation", choices=("expected", "realisation"), default=None,
+                   help="override the case's excitation: the expected energy over random profiles (default of the "
+                   "presets) or the seed's single profile realisation")
+    p.add_argument("--workers", type=nonnegative_int, default=0, metavar="N",
+                   help="local worker processes for the GA populations (default 0: serial)")
+
+
+def _run_config(args):
+    from .case import load_case
+    from .design_job import DesignConfig
+
+    case = load_case(args.case, quick=args.quick)
+    if args.excitation:
+        case = case.with_(excitation=args.excitation)
+    return DesignConfig(case, workers=args.workers)
+
+
+register(Job(
+    "run", "optim.design_job:DesignConfig", "optim.design_job:design_job",
+    help="design absorber rows for a case end to end: Green's functions, forces, GA, final pass-by (main job)",
+    description="The main job: the energy radiated upwards through the strip with and without absorber rows "
+    "on the tunnel floor (seed 003 §3-§5), a GA over the design space of the case, and the final pass-by with "
+    "and without the optimum (Figs. 11-14, one-third-octave velocity levels, the Table 7 row, summary.json). "
+    "Green's functions and the GA are cached in OUT/cache; a killed run resumes.",
+    add_arguments=_run_arguments, config_from_args=_run_config, kernels=PASSBY_KERNELS,
+))
 
 
 # ---- passby ------------------------------------------------------------------------------------------
@@ -60,6 +93,30 @@ register(Job(
     "of the seed's two-car train and the pass-by at x = 0 of rail 1, the floor at y = 3.55 m and the soil "
     "receiver s10 (r = 12 m, theta = pi/2). Green's functions are cached in OUT/cache; a rerun resumes.",
     add_arguments=_passby_arguments, config_from_args=_passby_config, kernels=PASSBY_KERNELS,
+))
+
+
+# ---- case: case files ---------------------------------------------------------------------------------
+def _case_arguments(p) -> None:
+    p.add_argument("case", nargs="?", metavar="CASE", help="a preset (H20, H25, S20, S25) or a .toml case file")
+    p.add_argument("--example", action="store_true", help="print a commented case file (seed case H25) to stdout")
+    p.add_argument("--quick", action="store_true", help="with a preset: its coarse variant")
+
+
+def _case_config(args):
+    from .case import case_job_config
+
+    return case_job_config(args)
+
+
+register(Job(
+    "case", "optim.case:CaseJobConfig", "optim.case:case_job",
+    help="check a case file and print it resolved, or print a commented template (--example)",
+    description="CASE is a preset (H20, H25, S20, S25) or a TOML case file: soil, tunnel, floor, track, train, "
+    "speed and grid, unevenness, strip, design variables and bounds, GA settings. `tunnelvib case --example > "
+    "case.toml` writes a commented template (seed case H25); `tunnelvib case FILE` validates FILE and prints the "
+    "resolved case. An invalid case exits with status 2 and one line on stderr naming the key.",
+    add_arguments=_case_arguments, config_from_args=_case_config, writes_files=False,
 ))
 
 

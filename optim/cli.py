@@ -88,10 +88,12 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``tunnelvib`` console script; returns the exit code.
 
-    0 success; 1 invalid parameters (reported by the library); 2 bad command line, a malformed input file it
-    names (:class:`optim.jobtools.InputError`) or an output folder that cannot be written; 130 interrupted (Ctrl-C: finished chunks stay cached, the same command resumes).
+    0 success; 1 invalid parameters (reported by the library); 2 bad command line, an invalid case (file)
+    (``optim.case.CaseError``), a malformed input file such as a study file (:class:`optim.jobtools.InputError`)
+    or an output folder that cannot be written; 130 interrupted (Ctrl-C: finished chunks stay cached, the same
+    command resumes). A ``ValueError`` with an ``exit_code`` attribute exits with that code.
     """
-    from optim.jobtools import InputError, OutputDirError, compile_notice, prepare_out_dir
+    from optim.jobtools import OutputDirError, compile_notice, prepare_out_dir
     from optim.registry import get_job, join_subcommand
 
     parser = build_parser()
@@ -102,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
         config = job.config_from_args(args)
         compile_notice(job.kernels, sys.stderr)
         result = job.run(config, out, fresh=bool(getattr(args, "fresh", False)), log=sys.stderr)
-    except (OutputDirError, InputError) as exc:  # the out folder, or a file named on the command line
+    except OutputDirError as exc:
         print(f"tunnelvib {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -110,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except ValueError as exc:  # invalid parameters reported by the library: a message, not a traceback
         print(f"tunnelvib {args.command}: error: {exc}", file=sys.stderr)
-        return 1
+        return getattr(exc, "exit_code", 1)  # CaseError, InputError (a malformed case or study file): 2
     print(result.summary)
     return 0
 

@@ -33,6 +33,9 @@ class InputError(ValueError):
     ``ValueError`` (exit 1).
     """
 
+    #: exit status of the command line (optim.cli.main reads ``exit_code`` from any ValueError)
+    exit_code = 2
+
 
 def prepare_out_dir(path) -> Path:
     """Create the results folder if needed and check that files can be written into it.

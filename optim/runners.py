@@ -59,7 +59,7 @@ _ENV_LOCK = threading.Lock()
 
 
 def worker_threads(_item=None) -> dict:
-    """The thread settings seen by the calling process (``_item`` is ignored: usable as ``runner(worker_threads, [0, 1])``).
+    """The thread settings seen by the calling process (``_item`` is ignored: ``runner(worker_threads, [0, 1])``).
 
     Returns
     -------

@@ -212,17 +212,19 @@ def dry_run_text(study: Study, out_dir=None, workers: int = 1) -> str:
              f"({' × '.join(str(len(a.values)) for a in study.axes) if study.combine == 'product' else 'zip'} of "
              f"{', '.join(heads)}), base {study.base}{' (quick)' if study.quick else ''}, seed {study.seed} "
              f"({study.seeds})", f"evaluator {study.hooks.evaluator}; input hash {study.input_hash[:16]}", "",
-             "points:", "  " + "  ".join(["#".rjust(4)] + [h.rjust(16) for h in heads] + ["greens", "forces",
-                                                                                         "seed".rjust(10), "status"])]
+             "points:", "  " + "  ".join(["#".rjust(4)] + [h.rjust(max(12, len(h))) for h in heads]
+                                         + ["greens", "forces", "seed".rjust(10), "status"])]
     for p in study.points:
         st = done[p.index]["status"] if p.index in done else "to do"
-        lines.append("  " + "  ".join([str(p.index).rjust(4)] + [f"{v:.6g}".rjust(16) if isinstance(v, float) else
-                                                                  str(v).rjust(16) for v in p.values]
-                                      + [g_ids[p.greens].rjust(6), f_ids[p.forces].rjust(6), str(p.seed).rjust(10), st]))
+        cells = [(f"{v:.6g}" if isinstance(v, float) else str(v)).rjust(max(12, len(h)))
+                 for v, h in zip(p.values, heads)]
+        lines.append("  " + "  ".join([str(p.index).rjust(4)] + cells + [
+            g_ids[p.greens].rjust(6), f_ids[p.forces].rjust(6), str(p.seed).rjust(10), st]))
     by_stage = {s: [k for k, v in study.stage_of.items() if v == s] for s in ("greens", "forces", "objective")}
     lines += ["", "sharing (optim.study_spec.STAGE_RULES):",
               f"  axes that change the Green's functions: {', '.join(by_stage['greens']) or 'none'}",
-              f"  axes that change only the forces (share Green's functions): {', '.join(by_stage['forces']) or 'none'}",
+              "  axes that change only the forces (share Green's functions): "
+              f"{', '.join(by_stage['forces']) or 'none'}",
               f"  axes that change only the objective (share Green's functions and forces): "
               f"{', '.join(by_stage['objective']) or 'none'}"]
     est = estimate(study)

@@ -13,16 +13,16 @@ A study file (TOML)::
     cache_limit_GB = 20       # size limit of the shared Green's-function cache (LRU eviction); optional
     cache_dir = "../cache"    # optional: a cache shared with other studies (relative to this file)
 
-    [axes]                    # dotted case-file keys -> a list, or a range {start, stop, num[, log]}
-    "soil.young" = [1.0e8, 2.0e8, 4.0e8]                # [Pa]
-    "run.speed" = {start = 15.0, stop = 25.0, num = 3}  # [m/s], both ends included (log = true: geometric)
+    [axes]                    # dotted case-file keys (optim.case_toml) -> a list, or {start, stop, num[, log]}
+    "soil.young_modulus_Pa" = [275.0e6, 550.0e6, 1100.0e6]
+    "run.speed_m_per_s" = {start = 15.0, stop = 25.0, num = 3}   # both ends included (log = true: geometric)
 
-    [layout]                  # kind = "layout" only: the fixed design (axes may vary it: "layout.mass")
-    y = 3.55                  # floor position of the row [m]
-    spacing = 7.5             # absorber spacing l_d [m]
-    frequency = 31.52         # tuning frequency f_d [Hz]
-    damping = 14090.0         # damping c_d [N s/m]
-    mass = 800.0              # absorber mass [kg]
+    [layout]                  # kind = "layout" only: the fixed design (axes may vary it: "layout.mass_kg")
+    y_m = 3.55                # floor position of the row y_d [m], one of design.positions_m
+    spacing_m = 7.5           # absorber spacing l_d [m]
+    frequency_Hz = 31.52      # tuning frequency f_d [Hz]
+    damping_Ns_per_m = 14090.0  # damping c_d [N s/m]
+    mass_kg = 800.0           # one absorber m_d [kg]
     count = 15                # absorbers in the row
 
 Each point is the base case's dict (``optim.case.preset_dict`` or ``case_to_dict(load_case(base_file))``) with
@@ -34,12 +34,14 @@ the value and what is allowed (an unknown axis key with the nearest valid one).
 wins; a key no rule names belongs to the Green's functions, so sharing is never over-stated):
 
 - *Green's functions* depend on the model (soil, tunnel, floor, track), the train speed, the grid, f_max, the
-  strip and the candidate floor positions (for ``kind = "layout"``: the row's ``y``). A train-speed, soil,
-  grid or ``layout.y`` axis therefore cannot share Green's functions;
-- *forces* add the train and the unevenness (class, and the profile seed unless the unevenness is
-  ``"expected"``): an unevenness axis shares Green's functions, not forces;
-- the *objective* adds the design (absorber mass, spacing, tuning, damping, count; GA settings): an absorber
-  axis shares Green's functions and forces.
+  strip and the candidate floor positions (with the kernel lattice of a row). A train-speed, soil, grid,
+  f_max or strip axis therefore cannot share Green's functions;
+- *forces* add the train and the unevenness (class, and the profile seed unless the excitation is
+  ``"expected"``): an unevenness-class or -seed axis shares Green's functions, not forces. With
+  ``seeds = "per-point"`` and a ``"realisation"`` excitation every point has its own profile, so no two points
+  share forces; ``seeds = "common"`` or ``unevenness.excitation = "expected"`` let them;
+- the *objective* adds the design (the layout's y_d, l_d, f_d, c_d, m_d, count; design bounds; GA settings): an
+  absorber axis shares Green's functions and forces.
 
 Points are grouped by :func:`pip_tunnel.store.fingerprint` of what each stage depends on; ``--dry-run`` prints
 the groups and the cost estimate. The grouping only orders the work (one point of each Green's group first,
@@ -51,21 +53,26 @@ from __future__ import annotations
 import difflib
 import math
 import os
+import re
 import tomllib
-from dataclasses import dataclass, field, fields
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from importlib import import_module
 from pathlib import Path
 
 from optim.jobtools import InputError
 
-__all__ = ["StudyError", "Layout", "Axis", "Hooks", "Point", "Study", "load_study", "resolve_ref",
+__all__ = ["StudyError", "Layout", "LAYOUT_KEYS", "Axis", "Hooks", "Point", "Study", "load_study", "resolve_ref",
            "STAGE_RULES", "estimate_seconds", "POINT_SECONDS", "axis_unit", "result_unit", "flatten"]
 
-#: dotted case-key prefix -> stage ("forces", "objective"); unnamed keys are Green's-function inputs
+#: dotted case-key prefix -> stage ("forces", "objective"); unnamed keys are Green's-function inputs. The
+#: candidate positions and the spread of a row (absorbers per row, largest spacing and its step: the fixed-frame
+#: kernel lattice, optim.design_job) are Green's-function inputs; the rest of [design] and [ga] are the design's.
 STAGE_RULES = {
-    "train": "forces", "train.speed": "greens", "unevenness": "forces", "run.seed": "forces",
-    "absorbers": "objective", "absorber": "objective", "dva": "objective", "design": "objective",
-    "ga": "objective", "layout": "objective", "layout.y": "greens",
+    "train": "forces", "unevenness": "forces",
+    "design": "objective", "design.positions_m": "greens", "design.absorbers_per_row": "greens",
+    "design.spacing_max_m": "greens", "design.spacing_step_m": "greens",
+    "ga": "objective", "layout": "objective", "name": "objective",
 }
 #: cost model of ``--dry-run`` and of the ETA before the first point finishes [s]: per point of each kind
 #: on top of its Green's-function set (placeholders until measured on the real evaluator)
@@ -77,12 +84,14 @@ _ALLOWED_STUDY = ("kind", "combine", "seed", "seeds", "cache_limit_GB", "cache_d
 _KINDS = ("layout", "design")
 _COMBINES = ("product", "zip")
 _SEEDS = ("per-point", "common")
-_AXIS_UNITS = {"young": "Pa", "shear": "Pa", "speed": "m/s", "density": "kg/m³", "f_max": "Hz", "mass": "kg",
-               "thickness": "m", "radius": "m", "depth": "m", "y": "m", "spacing": "m", "frequency": "Hz",
-               "width": "m", "length": "m", "dt": "s"}
-_LAYOUT_UNITS = {"y": "m", "spacing": "m", "frequency": "Hz", "damping": "N s/m", "mass": "kg", "count": ""}
-_RESULT_SUFFIX = {"_dB": "dB", "_J": "J", "_m": "m", "_Hz": "Hz", "_s": "s", "_kg": "kg", "_W": "W", "_Pa": "Pa",
-                  "_Ns_per_m": "N s/m", "_N_s_per_m": "N s/m", "_m_per_s": "m/s"}
+#: unit suffixes of case-file keys and result names (longest match wins)
+_UNIT_SUFFIX = {"_Pa": "Pa", "_m_per_s": "m/s", "_kg_per_m3": "kg/m³", "_Ns_per_m2": "N s/m²", "_N_per_m2": "N/m²",
+                "_Ns_per_m": "N s/m", "_N_per_m": "N/m", "_kg_m2": "kg m²", "_m2": "m²", "_m4": "m⁴", "_m": "m",
+                "_s": "s", "_Hz": "Hz", "_kg": "kg", "_deg": "deg", "_dB": "dB", "_J": "J", "_W": "W"}
+#: study-file key of the [layout] table -> Layout field (the evaluator's names: y_d, l_d, f_d, c_d, m_d, count)
+LAYOUT_KEYS = {"y_m": "y_d", "spacing_m": "l_d", "frequency_Hz": "f_d", "damping_Ns_per_m": "c_d", "mass_kg": "m_d",
+               "count": "count"}
+_FIELD_UNITS = {"y_d": "m", "l_d": "m", "f_d": "Hz", "c_d": "N s/m", "m_d": "kg", "count": ""}
 
 
 class StudyError(InputError):
@@ -152,48 +161,72 @@ def estimate_seconds(case) -> float:
 
 
 @dataclass(frozen=True)
-class Layout:
-    """A fixed absorber row (``kind = "layout"``).
+class Layout(Mapping):
+    """A fixed absorber row (``kind = "layout"``), also a read-only mapping ``layout["m_d"]`` of its fields.
 
     Attributes
     ----------
-    y : float
-        Floor position of the row [m].
-    spacing : float
-        Absorber spacing l_d [m], > 0.
-    frequency : float
-        Tuning frequency f_d [Hz], > 0.
-    damping : float
-        Damping coefficient c_d [N s/m], >= 0.
-    mass : float
+    y_d : float
+        Floor position of the row [m] (one of the case's candidate positions ``design.positions_m``).
+    l_d : float
+        Absorber spacing [m], > 0.
+    f_d : float
+        Tuning frequency [Hz], > 0.
+    c_d : float
+        Damping coefficient [N s/m], >= 0.
+    m_d : float
         Mass of one absorber [kg], > 0.
     count : int
         Absorbers in the row, >= 1.
+
+    Notes
+    -----
+    In a study file the ``[layout]`` keys carry their units like case files: :data:`LAYOUT_KEYS` (``y_m``,
+    ``spacing_m``, ``frequency_Hz``, ``damping_Ns_per_m``, ``mass_kg``, ``count``).
     """
 
-    y: float
-    spacing: float
-    frequency: float
-    damping: float
-    mass: float
+    y_d: float
+    l_d: float
+    f_d: float
+    c_d: float
+    m_d: float
     count: int
 
     def __post_init__(self):
-        for name in ("y", "spacing", "frequency", "damping", "mass"):
+        for name in ("y_d", "l_d", "f_d", "c_d", "m_d"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"Layout.{name} must be a finite number [{_LAYOUT_UNITS[name]}], got {v!r}")
+                raise ValueError(f"Layout.{name} must be a finite number [{_FIELD_UNITS[name]}], got {v!r}")
             object.__setattr__(self, name, float(v))
-        for name in ("spacing", "frequency", "mass"):
+        for name in ("l_d", "f_d", "m_d"):
             if not getattr(self, name) > 0:
-                raise ValueError(f"Layout.{name} must be > 0 {_LAYOUT_UNITS[name]}, got {getattr(self, name)!r}")
-        if self.damping < 0:
-            raise ValueError(f"Layout.damping must be >= 0 N s/m, got {self.damping!r}")
+                raise ValueError(f"Layout.{name} must be > 0 {_FIELD_UNITS[name]}, got {getattr(self, name)!r}")
+        if self.c_d < 0:
+            raise ValueError(f"Layout.c_d must be >= 0 N s/m, got {self.c_d!r}")
         if isinstance(self.count, bool) or not isinstance(self.count, int) or self.count < 1:
             raise ValueError(f"Layout.count must be an integer >= 1, got {self.count!r}")
 
+    def __getitem__(self, name):
+        if name not in _FIELD_UNITS:
+            raise KeyError(name)
+        return getattr(self, name)
+
+    def __iter__(self):
+        return iter(_FIELD_UNITS)
+
+    def __len__(self):
+        return len(_FIELD_UNITS)
+
+    __hash__ = None  # a value; compared by its fields
+
     def as_dict(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        """``{"y_d": ..., "l_d": ..., "f_d": ..., "c_d": ..., "m_d": ..., "count": ...}``."""
+        return {k: getattr(self, k) for k in _FIELD_UNITS}
+
+    @classmethod
+    def from_file(cls, table: dict) -> "Layout":
+        """From the ``[layout]`` table of a study file (keys :data:`LAYOUT_KEYS`)."""
+        return cls(**{LAYOUT_KEYS[k]: v for k, v in table.items()})
 
 
 @dataclass(frozen=True)
@@ -294,26 +327,35 @@ def _substitute(d: dict, key: str, value) -> dict:
     return out
 
 
+def _suffix_unit(name: str) -> str | None:
+    if re.search(r"(ratio|factor)(_[ps])?$", name):
+        return ""  # damping_ratio_s, loss_factor: dimensionless, whatever the letter after them
+    for suffix in sorted(_UNIT_SUFFIX, key=len, reverse=True):
+        if name.endswith(suffix):
+            return _UNIT_SUFFIX[suffix]
+    return None
+
+
 def axis_unit(key: str, case_module=None) -> str:
-    """Unit of a dotted key: the case module's ``key_units(key)`` if it has one, else by name (young: Pa...)."""
+    """Unit of a dotted key: the case module's ``key_units(key)`` if it has one, else the unit in the key's name
+    (case files carry it: ``young_modulus_Pa`` Pa, ``speed_m_per_s`` m/s, ``f_max_Hz`` Hz; "" if none)."""
     if key.startswith("layout."):
-        return _LAYOUT_UNITS.get(key[7:], "")
+        return _FIELD_UNITS.get(LAYOUT_KEYS.get(key[7:], ""), "")
     f = getattr(case_module, "key_units", None)
     if callable(f):
         u = f(key)
         if u is not None:
             return str(u)
-    return _AXIS_UNITS.get(key.rsplit(".", 1)[-1], "")
+    u = _suffix_unit(key.rsplit(".", 1)[-1])
+    return "" if u is None else u
 
 
 def result_unit(name: str, units: dict | None = None) -> str:
     """Unit of a result: the evaluator's ``units`` dict, else the name's suffix (``_dB`` dB, ``_J`` J, ...)."""
     if units and name in units:
         return str(units[name])
-    for suffix in sorted(_RESULT_SUFFIX, key=len, reverse=True):
-        if name.endswith(suffix):
-            return _RESULT_SUFFIX[suffix]
-    return ""
+    u = _suffix_unit(name)
+    return "" if u is None else u
 
 
 def _stage(key: str, rules: dict) -> str:
@@ -491,18 +533,17 @@ def load_study(path, hooks: Hooks | None = None) -> Study:
     flat = flatten(base_dict)
     tables = sorted({k.rsplit(".", 1)[0] for k in flat if "." in k})
 
-    layout_t = _table(path, doc, "layout", [f.name for f in fields(Layout)])
+    layout_t = _table(path, doc, "layout", list(LAYOUT_KEYS))
     if kind == "design" and layout_t:
         raise _err(path, "[layout] is for kind = \"layout\"; a design study finds the layout by a GA per point")
     if kind == "layout":
-        missing = [f.name for f in fields(Layout) if f.name not in layout_t]
+        missing = [k for k in LAYOUT_KEYS if k not in layout_t]
         if missing:
-            raise _err(path, f"[layout] misses {', '.join(missing)} (y [m], spacing [m], frequency [Hz], damping "
-                             "[N s/m], mass [kg], count)")
+            raise _err(path, f"[layout] misses {', '.join(missing)} (it needs {', '.join(LAYOUT_KEYS)})")
     axes_t = _table(path, doc, "axes", None)
     if not axes_t:
         raise _err(path, "[axes] is empty: give at least one axis, e.g. \"soil.young\" = [1e8, 2e8]")
-    valid = list(flat) + ([f"layout.{f.name}" for f in fields(Layout)] if kind == "layout" else [])
+    valid = list(flat) + ([f"layout.{k}" for k in LAYOUT_KEYS] if kind == "layout" else [])
     axes = []
     for key, spec in axes_t.items():
         if key not in valid:
@@ -524,7 +565,7 @@ def load_study(path, hooks: Hooks | None = None) -> Study:
     stage_of = {a.key: _stage(a.key, rules) for a in axes}
     seeds = _seeds(seed, len(combos), seeds_mode)
     try:
-        base_layout = Layout(**layout_t) if kind == "layout" else None
+        base_layout = Layout.from_file(layout_t) if kind == "layout" else None
     except (TypeError, ValueError) as exc:
         raise _err(path, f"[layout]: {exc}") from None
     points = []
@@ -532,7 +573,7 @@ def load_study(path, hooks: Hooks | None = None) -> Study:
         d, lay = base_dict, base_layout
         for a, v in zip(axes, vals):
             if a.key.startswith("layout."):
-                lay = Layout(**{**lay.as_dict(), a.key[7:]: v})
+                lay = Layout(**{**lay.as_dict(), LAYOUT_KEYS[a.key[7:]]: v})
             else:
                 d = _substitute(d, a.key, v)
         case = cases.case_from_dict(d)  # CaseError (a ValueError) names the key of a rejected value
@@ -540,7 +581,7 @@ def load_study(path, hooks: Hooks | None = None) -> Study:
         g_in = {k: v for k, v in pflat.items() if _stage(k, rules) == "greens"}
         f_in = {k: v for k, v in pflat.items() if _stage(k, rules) == "forces"}
         expected = any(v == "expected" for v in f_in.values())
-        greens = fingerprint("study-greens", g_in, None if lay is None else lay.y)
+        greens = fingerprint("study-greens", g_in)
         forces = fingerprint("study-forces", greens, f_in, None if expected else s)
         key = fingerprint("study-point", hooks.evaluator, kind, d, None if lay is None else lay.as_dict(), s)
         points.append(Point(i, tuple(vals), case, d, lay, s, key, greens, forces))

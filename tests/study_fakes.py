@@ -21,19 +21,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CaseError", "Case", "preset_dict", "case_from_dict", "case_to_dict", "load_case", "key_units",
+__all__ = ["CaseError", "Case", "preset_dict", "case_from_dict", "case_to_dict", "load_case",
            "evaluate_point", "counts"]
 
 
 class CaseError(ValueError):
-    """An invalid case value (names the key)."""
+    """An invalid case value (names the key); exit status 2 like optim.case.CaseError."""
+
+    exit_code = 2
 
 
-_PRESETS = {
-    "H20": {"soil": {"young": 2.0e8, "density": 2000.0, "poisson": 0.3},
-            "run": {"speed": 20.0, "f_max": 80.0, "n_grid": 2048},
-            "train": {"preset": "seed003"},
-            "unevenness": {"class": 4, "realisation": "seeded"},
+_PRESETS = {  # the key names of optim.case_toml (a subset), plus [fake] for failure injection
+    "H20": {"soil": {"young_modulus_Pa": 2.0e8, "density_kg_per_m3": 2000.0, "poisson_ratio": 0.3},
+            "run": {"speed_m_per_s": 20.0, "f_max_Hz": 80.0, "grid_n": 2048},
+            "train": {"cars": 2},
+            "unevenness": {"fra_class": 4, "excitation": "realisation"},
+            "design": {"positions_m": [3.05, 3.55], "absorber_mass_kg": 800.0},
             "fake": {"fail": False}},
 }
 
@@ -43,7 +46,7 @@ def preset_dict(name: str, quick: bool = False) -> dict:
         raise CaseError(f"preset {name!r} unknown; presets are {sorted(_PRESETS)}")
     d = copy.deepcopy(_PRESETS[name])
     if quick:
-        d["run"]["n_grid"] = 256
+        d["run"]["grid_n"] = 256
     return d
 
 
@@ -55,9 +58,11 @@ class Case:
     speed: float
     f_max: float
     n_grid: int
-    train: str
+    cars: int
     unevenness_class: int
-    realisation: str
+    excitation: str
+    positions: tuple
+    design_mass: float
     fail: bool
 
 
@@ -69,19 +74,23 @@ def case_from_dict(d: dict) -> Case:
         for k in vals:
             if k not in known[sec]:
                 raise CaseError(f"unknown case key {sec}.{k}")
-    if not d["soil"]["young"] > 0:
-        raise CaseError(f"soil.young must be > 0 Pa, got {d['soil']['young']!r}")
-    if not d["run"]["speed"] > 0:
-        raise CaseError(f"run.speed must be > 0 m/s, got {d['run']['speed']!r}")
-    return Case(float(d["soil"]["young"]), float(d["soil"]["density"]), float(d["soil"]["poisson"]),
-                float(d["run"]["speed"]), float(d["run"]["f_max"]), int(d["run"]["n_grid"]), d["train"]["preset"],
-                int(d["unevenness"]["class"]), d["unevenness"]["realisation"], bool(d["fake"]["fail"]))
+    soil, run, unev = d["soil"], d["run"], d["unevenness"]
+    if not soil["young_modulus_Pa"] > 0:
+        raise CaseError(f"soil.young_modulus_Pa must be > 0 Pa, got {soil['young_modulus_Pa']!r}")
+    if not run["speed_m_per_s"] > 0:
+        raise CaseError(f"run.speed_m_per_s must be > 0 m/s, got {run['speed_m_per_s']!r}")
+    return Case(float(soil["young_modulus_Pa"]), float(soil["density_kg_per_m3"]), float(soil["poisson_ratio"]),
+                float(run["speed_m_per_s"]), float(run["f_max_Hz"]), int(run["grid_n"]), int(d["train"]["cars"]),
+                int(unev["fra_class"]), unev["excitation"], tuple(d["design"]["positions_m"]),
+                float(d["design"]["absorber_mass_kg"]), bool(d["fake"]["fail"]))
 
 
 def case_to_dict(c: Case) -> dict:
-    return {"soil": {"young": c.soil_young, "density": c.soil_density, "poisson": c.soil_poisson},
-            "run": {"speed": c.speed, "f_max": c.f_max, "n_grid": c.n_grid}, "train": {"preset": c.train},
-            "unevenness": {"class": c.unevenness_class, "realisation": c.realisation}, "fake": {"fail": c.fail}}
+    return {"soil": {"young_modulus_Pa": c.soil_young, "density_kg_per_m3": c.soil_density,
+                     "poisson_ratio": c.soil_poisson},
+            "run": {"speed_m_per_s": c.speed, "f_max_Hz": c.f_max, "grid_n": c.n_grid}, "train": {"cars": c.cars},
+            "unevenness": {"fra_class": c.unevenness_class, "excitation": c.excitation},
+            "design": {"positions_m": list(c.positions), "absorber_mass_kg": c.design_mass}, "fake": {"fail": c.fail}}
 
 
 def load_case(spec) -> Case:
@@ -89,10 +98,6 @@ def load_case(spec) -> Case:
         return case_from_dict(preset_dict(str(spec)))
     with open(spec, "rb") as fh:
         return case_from_dict(tomllib.load(fh))
-
-
-def key_units(key: str):
-    return {"soil.young": "Pa", "soil.density": "kg/m³", "run.speed": "m/s", "run.f_max": "Hz"}.get(key)
 
 
 def _count(line: str) -> None:
@@ -132,7 +137,7 @@ def evaluate_point(case, kind, layout, out_dir, *, cache_root, seed, log):
     delay = float(os.environ.get("STUDY_FAKE_SLEEP", "0"))
     if delay:
         time.sleep(delay)
-    y = layout.y if layout is not None else 3.55
+    y = layout["y_d"] if layout is not None else 3.55
     key = fingerprint("fake-greens", case.soil_young, case.soil_density, case.speed, case.f_max, case.n_grid, y)
 
     def compute():
@@ -143,8 +148,8 @@ def evaluate_point(case, kind, layout, out_dir, *, cache_root, seed, log):
     rough = 1.0 + 0.1 * case.unevenness_class + 0.01 * (np.random.default_rng(seed).random() - 0.5)
     e_without = float(g["g"].sum() * rough * case.speed ** 2 * 1e-6)
     if kind == "layout":
-        m = layout.mass * layout.count / layout.spacing * math.sqrt(2e8 / case.soil_young)
-        e_with = e_without / (1.0 + m / 1000.0 * math.exp(-((layout.frequency - 30.0) / 10.0) ** 2))
+        m = layout["m_d"] * layout["count"] / layout["l_d"] * math.sqrt(2e8 / case.soil_young)
+        e_with = e_without / (1.0 + m / 1000.0 * math.exp(-((layout["f_d"] - 30.0) / 10.0) ** 2))
         return {"insertion_loss_dB": 10 * math.log10(e_without / e_with), "energy_without_J": e_without,
                 "energy_with_J": e_with}
     from optim.ga import minimize

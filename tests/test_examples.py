@@ -18,14 +18,15 @@ def test_h20_soil_speed_parses_to_nine_points_none_sharing_greens():
     no two points sharing Green's functions (soil and speed both change them)."""
     s = load_study(EXAMPLE, Hooks(evaluator="tests.study_fakes:evaluate_point", case_module="tests.study_fakes"))
     assert s.quick and s.kind == "layout" and len(s.points) == 9
-    assert s.layout.as_dict() == {"y": 3.55, "spacing": 7.5, "frequency": 31.52, "damping": 14090.0, "mass": 800.0,
-                                  "count": 15}
+    assert s.layout.as_dict() == {"y_d": 3.55, "l_d": 7.5, "f_d": 31.52, "c_d": 14090.0, "m_d": 800.0, "count": 15}
     assert len(s.groups("greens")) == 9
     assert [a.unit for a in s.axes] == ["Pa", "m/s"]
 
 
+@pytest.mark.slow
 def test_h20_soil_speed_runs_in_quick_form(tmp_path):
-    """The real evaluator on the example (quick grids): every point ok with a finite insertion loss."""
+    """The real evaluator on the example (quick grids): every point ok with a finite insertion loss. Minutes (9
+    Green's-function sets of the quick grids), hence `slow`: python -m pytest -m slow tests/test_examples.py."""
     pytest.importorskip("optim.case", reason="optim.case (case files) is not merged yet")
     pytest.importorskip("optim.design_job", reason="optim.design_job:evaluate_point (the lead's) is not merged yet")
     from optim.study import run_study

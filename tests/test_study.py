@@ -28,7 +28,8 @@ from tests.study_fakes import counts
 
 ROOT = Path(__file__).resolve().parents[1]
 HOOKS = Hooks(evaluator="tests.study_fakes:evaluate_point", case_module="tests.study_fakes")
-LAYOUT = "[layout]\ny = 3.55\nspacing = 7.5\nfrequency = 31.52\ndamping = 14090.0\nmass = 800.0\ncount = 15\n"
+LAYOUT = ("[layout]\ny_m = 3.55\nspacing_m = 7.5\nfrequency_Hz = 31.52\ndamping_Ns_per_m = 14090.0\n"
+          "mass_kg = 800.0\ncount = 15\n")
 
 
 def study_file(tmp_path, axes: str, *, name="s.toml", study: str = "", kind="layout", combine="product", seed=1,
@@ -40,7 +41,7 @@ def study_file(tmp_path, axes: str, *, name="s.toml", study: str = "", kind="lay
     return p
 
 
-AXES_2x2 = '"soil.young" = [1.0e8, 2.0e8]\n"run.speed" = {start = 15.0, stop = 25.0, num = 2}'
+AXES_2x2 = '"soil.young_modulus_Pa" = [1.0e8, 2.0e8]\n"run.speed_m_per_s" = {start = 15.0, stop = 25.0, num = 2}'
 
 
 @pytest.fixture
@@ -111,7 +112,7 @@ def test_same_table_on_a_dask_local_cluster(tmp_path, counter):
 def test_kill_9_and_resume_recomputes_only_unfinished_points(tmp_path, counter):
     """SIGKILL a running study after some points are written; the same command finishes the rest, evaluating
     no finished point again, and the table equals an uninterrupted run's."""
-    s = study_file(tmp_path, '"soil.young" = [1.0e8, 2.0e8, 3.0e8]\n"run.speed" = [15.0, 25.0]')
+    s = study_file(tmp_path, '"soil.young_modulus_Pa" = [1.0e8, 2.0e8, 3.0e8]\n"run.speed_m_per_s" = [15.0, 25.0]')
     out = tmp_path / "killed"
     proc = _cli([s, "--out", out], counter, STUDY_FAKE_SLEEP="0.4")
     t0 = time.monotonic()
@@ -128,7 +129,7 @@ def test_kill_9_and_resume_recomputes_only_unfinished_points(tmp_path, counter):
     assert proc.wait(60) == 0, proc.communicate()
     ev = counts(counter)["eval"]
     for rec in done:  # finished before the kill: evaluated exactly once over both runs
-        ident = f"{rec['values']['soil.young']!r} {rec['values']['run.speed']!r} {rec['seed']}"
+        ident = f"{rec['values']['soil.young_modulus_Pa']!r} {rec['values']['run.speed_m_per_s']!r} {rec['seed']}"
         assert ev.count(ident) == 1
     assert len(ev) - len(before) == 6 - len(done)
     assert len(set(ev)) == 6
@@ -137,7 +138,7 @@ def test_kill_9_and_resume_recomputes_only_unfinished_points(tmp_path, counter):
 
 
 def test_a_failed_point_is_recorded_and_the_study_goes_on(tmp_path, counter):
-    s = study_file(tmp_path, '"soil.young" = [1.0e8, 2.0e8]\n"fake.fail" = [false, true]')
+    s = study_file(tmp_path, '"soil.young_modulus_Pa" = [1.0e8, 2.0e8]\n"fake.fail" = [false, true]')
     r = _run(s, tmp_path / "out")
     assert r.extra["counts"] == {"ok": 2, "failed": 2, "missing": 0}
     t = load_table(tmp_path / "out")
@@ -196,7 +197,7 @@ def test_the_cache_limit_evicts_least_recently_used_entries(tmp_path, counter):
 
 def test_two_concurrent_studies_on_one_cache(tmp_path, counter):
     """Two study processes fill one cache at once: both succeed with equal tables and every entry verifies."""
-    s = study_file(tmp_path, '"soil.young" = [1.0e8, 2.0e8, 3.0e8]\n"run.speed" = [15.0, 25.0]')
+    s = study_file(tmp_path, '"soil.young_modulus_Pa" = [1.0e8, 2.0e8, 3.0e8]\n"run.speed_m_per_s" = [15.0, 25.0]')
     cache = tmp_path / "shared"
     code = ("import sys; from optim.study import run_study; from optim.study_spec import load_study; "
             "run_study(load_study(sys.argv[1]), sys.argv[2], cache_dir=sys.argv[3], plots=False, netcdf=False)")
@@ -217,16 +218,17 @@ def test_two_concurrent_studies_on_one_cache(tmp_path, counter):
 
 # ---- what is shared, dry run -----------------------------------------------------------------------
 def test_dry_run_lists_points_and_sharing_groups(tmp_path, counter, capsys):
-    s = study_file(tmp_path, '"soil.young" = [1.0e8, 2.0e8]\n"layout.mass" = [400.0, 800.0]\n'
-                             '"unevenness.class" = [3, 4]')
+    s = study_file(tmp_path, '"soil.young_modulus_Pa" = [1.0e8, 2.0e8]\n"layout.mass_kg" = [400.0, 800.0]\n'
+                             '"unevenness.fra_class" = [3, 4]')
     st = load_study(s, HOOKS)
     # per-point seeds: every point has its own unevenness profile, so no two share forces
     assert len(st.points) == 8 and len(st.groups("greens")) == 2 and len(st.groups("forces")) == 8
-    common = load_study(study_file(tmp_path, '"soil.young" = [1.0e8, 2.0e8]\n"layout.mass" = [400.0, 800.0]\n'
-                                             '"unevenness.class" = [3, 4]', study='seeds = "common"', name="c.toml"),
-                        HOOKS)
+    axes = ('"soil.young_modulus_Pa" = [1.0e8, 2.0e8]\n"layout.mass_kg" = [400.0, 800.0]\n'
+            '"unevenness.fra_class" = [3, 4]')
+    common = load_study(study_file(tmp_path, axes, study='seeds = "common"', name="c.toml"), HOOKS)
     assert len(common.groups("greens")) == 2 and len(common.groups("forces")) == 4  # the mass axis shares forces
-    assert st.stage_of == {"soil.young": "greens", "layout.mass": "objective", "unevenness.class": "forces"}
+    assert st.stage_of == {"soil.young_modulus_Pa": "greens", "layout.mass_kg": "objective",
+                           "unevenness.fra_class": "forces"}
     env = {"TUNNELVIB_CASE_MODULE": HOOKS.case_module, "TUNNELVIB_STUDY_EVALUATOR": HOOKS.evaluator}
     with pytest.MonkeyPatch.context() as mp:
         for k, v in env.items():
@@ -235,13 +237,13 @@ def test_dry_run_lists_points_and_sharing_groups(tmp_path, counter, capsys):
     text = capsys.readouterr().out
     assert "8 points" in text and "G1" in text and "G2" in text and "G3" not in text
     assert "points 0, 1, 2, 3, 4, 5, 6, 7" not in text and "points 0, 1, 2, 3;" in text
-    assert "change the Green's functions: soil.young" in text
-    assert "only the forces (share Green's functions): unevenness.class" in text
-    assert "only the objective (share Green's functions and forces): layout.mass" in text
+    assert "change the Green's functions: soil.young_modulus_Pa" in text
+    assert "only the forces (share Green's functions): unevenness.fra_class" in text
+    assert "only the objective (share Green's functions and forces): layout.mass_kg" in text
     assert "estimated cost" in text and "on 2 worker(s)" in text and text.count(" to do\n") == 8
     assert counts(counter)["eval"] == [] and not list((tmp_path / "out").glob("points/*.json"))
     # a speed axis cannot share Green's functions
-    sp = load_study(study_file(tmp_path, '"run.speed" = [15.0, 20.0, 25.0]', name="v.toml"), HOOKS)
+    sp = load_study(study_file(tmp_path, '"run.speed_m_per_s" = [15.0, 20.0, 25.0]', name="v.toml"), HOOKS)
     assert len(sp.groups("greens")) == 3
     _run(s, tmp_path / "out")
     assert dry_run_text(st, tmp_path / "out").count(" ok") == 8
@@ -258,7 +260,7 @@ def test_seeds_are_spawned_from_the_study_seed(tmp_path):
 
 
 def test_a_design_study_runs_a_seeded_ga_per_point(tmp_path, counter):
-    s = study_file(tmp_path, '"run.speed" = [15.0, 25.0]', kind="design")
+    s = study_file(tmp_path, '"run.speed_m_per_s" = [15.0, 25.0]', kind="design")
     _run(s, tmp_path / "out")
     t = load_table(tmp_path / "out")
     assert {"y_d_m", "f_d_Hz", "insertion_loss_dB"} <= set(t.results) and t.units["f_d_Hz"] == "Hz"
@@ -273,12 +275,13 @@ def test_results_files_and_study_report(tmp_path, counter, capsys):
     out = tmp_path / "out"
     _run(s, out, plots=True, netcdf=True)
     z = np.load(out / "results.npz", allow_pickle=False)
-    assert list(z["axis_keys"]) == ["soil.young", "run.speed"] and list(z["axis_units"]) == ["Pa", "m/s"]
+    assert list(z["axis_keys"]) == ["soil.young_modulus_Pa", "run.speed_m_per_s"]
+    assert list(z["axis_units"]) == ["Pa", "m/s"]
     assert dict(zip(z["result_names"], z["result_units"]))["insertion_loss_dB"] == "dB"
     prov = json.loads(str(z["provenance"]))
     assert prov["study_seed"] == 1 and len(prov["input_hash"]) == 64 and prov["package_version"]
     header = (out / "results.csv").read_text().splitlines()[0]
-    assert header.startswith("index,soil.young [Pa],run.speed [m/s],insertion_loss_dB [dB]")
+    assert header.startswith("index,soil.young_modulus_Pa [Pa],run.speed_m_per_s [m/s],insertion_loss_dB [dB]")
     assert {p.name for p in (out / "plots").glob("*.png")} >= {"insertion_loss_dB.png"}
     csv_before = (out / "results.csv").read_text()
     (out / "results.csv").unlink()
@@ -295,12 +298,12 @@ def test_results_as_netcdf(tmp_path, counter):
     xr = pytest.importorskip("xarray", reason="xarray not installed: results.nc is optional (tunnelvib[netcdf])")
     pytest.importorskip("h5netcdf", reason="h5netcdf not installed: results.nc is optional (tunnelvib[netcdf])")
     pytest.importorskip("h5py", reason="h5py not installed: results.nc is optional (tunnelvib[netcdf])")
-    s = study_file(tmp_path, '"soil.young" = [1.0e8, 2.0e8]\n"fake.fail" = [false, true]')
+    s = study_file(tmp_path, '"soil.young_modulus_Pa" = [1.0e8, 2.0e8]\n"fake.fail" = [false, true]')
     r = _run(s, tmp_path / "out", netcdf=True)
     with xr.open_dataset(tmp_path / "out" / "results.nc") as ds:
-        assert ds["insertion_loss_dB"].dims == ("soil_young", "fake_fail")
-        assert ds["insertion_loss_dB"].attrs["units"] == "dB" and ds["soil_young"].attrs["units"] == "Pa"
-        assert ds["soil_young"].attrs["case_key"] == "soil.young"
+        assert ds["insertion_loss_dB"].dims == ("soil_young_modulus_Pa", "fake_fail")
+        assert ds["insertion_loss_dB"].attrs["units"] == "dB" and ds["soil_young_modulus_Pa"].attrs["units"] == "Pa"
+        assert ds["soil_young_modulus_Pa"].attrs["case_key"] == "soil.young_modulus_Pa"
         np.testing.assert_array_equal(ds["insertion_loss_dB"].values, r.arrays["insertion_loss_dB"])
         assert list(ds["status"].values[:, 1]) == ["failed", "failed"]
         assert ds.attrs["input_hash"] == load_study(s, HOOKS).input_hash
@@ -308,13 +311,15 @@ def test_results_as_netcdf(tmp_path, counter):
 
 # ---- malformed study files -------------------------------------------------------------------------
 @pytest.mark.parametrize("axes, extra, message", [
-    ('"soil.yung" = [1.0e8]', {}, "unknown axis key 'soil.yung' (nearest valid: 'soil.young')"),
-    ('"soil.young" = []', {}, "axis 'soil.young' is empty"),
-    ('"soil.young" = [1.0e8, 2.0e8]\n"run.speed" = [15.0]', {"combine": "zip"}, "needs axes of equal length"),
-    ('"soil.young" = [1.0e8]', {"kind": "optimal"}, "study.kind = 'optimal' is not one of 'layout', 'design'"),
+    ('"soil.yung" = [1.0e8]', {}, "unknown axis key 'soil.yung' (nearest valid: 'soil.young_modulus_Pa')"),
+    ('"soil.young_modulus_Pa" = []', {}, "axis 'soil.young_modulus_Pa' is empty"),
+    ('"soil.young_modulus_Pa" = [1.0e8, 2.0e8]\n"run.speed_m_per_s" = [15.0]', {"combine": "zip"},
+     "needs axes of equal length"),
+    ('"soil.young_modulus_Pa" = [1.0e8]', {"kind": "optimal"},
+     "study.kind = 'optimal' is not one of 'layout', 'design'"),
     ('"soil" = [1.0]', {}, "'soil' is a table"),
-    ('"run.speed" = {start = 10.0, stop = 20.0}', {}, "a range is {start"),
-    ('"soil.young" = ["soft"]', {}, "is not a number"),
+    ('"run.speed_m_per_s" = {start = 10.0, stop = 20.0}', {}, "a range is {start"),
+    ('"soil.young_modulus_Pa" = ["soft"]', {}, "is not a number"),
 ])
 def test_malformed_study_files_exit_2_with_one_clear_error(tmp_path, capsys, monkeypatch, axes, extra, message):
     monkeypatch.setenv("TUNNELVIB_CASE_MODULE", HOOKS.case_module)
@@ -326,23 +331,25 @@ def test_malformed_study_files_exit_2_with_one_clear_error(tmp_path, capsys, mon
     assert len(err) == 1 and message in err[0] and str(s) in err[0]
 
 
-def test_an_invalid_case_value_exits_1_naming_the_key(tmp_path, capsys, monkeypatch):
+def test_an_invalid_case_value_exits_2_naming_the_key(tmp_path, capsys, monkeypatch):
+    """optim.case.CaseError (exit_code 2, like `tunnelvib case`) names the key of the rejected axis value."""
     monkeypatch.setenv("TUNNELVIB_CASE_MODULE", HOOKS.case_module)
-    s = study_file(tmp_path, '"soil.young" = [1.0e8, -1.0]')
-    assert main(["study", str(s), "--out", str(tmp_path / "out"), "--dry-run"]) == 1
-    assert "soil.young must be > 0 Pa" in capsys.readouterr().err
+    s = study_file(tmp_path, '"soil.young_modulus_Pa" = [1.0e8, -1.0]')
+    assert main(["study", str(s), "--out", str(tmp_path / "out"), "--dry-run"]) == 2
+    assert "soil.young_modulus_Pa must be > 0 Pa" in capsys.readouterr().err
 
 
 def test_a_base_file_is_read_relative_to_the_study_file(tmp_path):
     (tmp_path / "cases").mkdir()
     (tmp_path / "cases" / "soft.toml").write_text(
-        "[soil]\nyoung = 1.5e7\ndensity = 1600.0\npoisson = 0.49\n[run]\nspeed = 20.0\nf_max = 80.0\nn_grid = 512\n"
-        '[train]\npreset = "seed003"\n[unevenness]\nclass = 4\nrealisation = "expected"\n[fake]\nfail = false\n')
-    text = study_file(tmp_path, '"layout.mass" = [400.0, 800.0]').read_text()
+        "[soil]\nyoung_modulus_Pa = 1.5e7\ndensity_kg_per_m3 = 1600.0\npoisson_ratio = 0.49\n[run]\n"
+        "speed_m_per_s = 20.0\nf_max_Hz = 80.0\ngrid_n = 512\n[train]\ncars = 2\n[unevenness]\nfra_class = 4\n"
+        'excitation = "expected"\n[design]\npositions_m = [3.55]\nabsorber_mass_kg = 800.0\n[fake]\nfail = false\n')
+    text = study_file(tmp_path, '"layout.mass_kg" = [400.0, 800.0]').read_text()
     s = tmp_path / "soft.toml"
     s.write_text(text.replace('base = "H20"\nquick = true\n', 'base_file = "cases/soft.toml"\n'))
     st = load_study(s, HOOKS)
-    assert [p.case.soil_young for p in st.points] == [1.5e7, 1.5e7] and st.points[1].layout.mass == 800.0
+    assert [p.case.soil_young for p in st.points] == [1.5e7, 1.5e7] and st.points[1].layout["m_d"] == 800.0
     # an absorber axis shares Green's functions and, with the expected unevenness, forces too
     assert len(st.groups("greens")) == 1 and len(st.groups("forces")) == 1 and len(st.points) == 2
     s.write_text(text.replace('base = "H20"\n', 'base_file = "cases/soft.toml"\n'))
