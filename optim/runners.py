@@ -27,8 +27,9 @@ The runners:
 
 **What travels to a worker.** ``fn`` and each item are pickled to reach a process or a dask worker (that is the
 only pickling: results files and caches never are). They must be small: large precomputed data are passed as
-file paths (a :class:`pip_tunnel.store.Store` root and key, a folder of ``.npy`` files opened with
-``numpy.load(path, mmap_mode="r")``) that the worker loads itself, never as pickled arrays. The pool runners
+file paths that the worker loads itself, never as pickled arrays: a folder written by
+:func:`dva_coupling.storage.save_arrays` and opened with ``load_arrays(path, mmap=True)`` (memory-mapped ``.npy``
+files: the workers share the pages), or a :class:`pip_tunnel.store.Store` root and key. The pool runners
 refuse a function or an item that pickles to more than ``max_task_bytes`` (default 1 MiB) with a message saying
 so. ``fn`` must be importable by the workers (a module-level function or an instance of a module-level class).
 
@@ -43,8 +44,7 @@ import pickle
 import threading
 from typing import Callable, Sequence
 
-__all__ = ["WORKER_ENV", "SerialRunner", "ProcessRunner", "DaskRunner", "make_runner", "worker_threads",
-           "MappedArrays"]
+__all__ = ["WORKER_ENV", "SerialRunner", "ProcessRunner", "DaskRunner", "make_runner", "worker_threads"]
 
 #: environment of every pool and local-cluster worker: one numba thread, one BLAS/OpenMP thread
 WORKER_ENV = {
@@ -329,66 +329,6 @@ class DaskRunner(_Base):
             with contextlib.suppress(Exception):
                 self._cluster.close()
             self._cluster = None
-
-
-class MappedArrays:
-    """Large arrays handed to workers as a folder of ``.npy`` files that each worker memory-maps itself.
-
-    The object holds only the folder path, so it pickles to a few hundred bytes whatever the arrays weigh;
-    ``mapped["name"]`` in a worker opens ``folder/name.npy`` with ``numpy.load(mmap_mode="r")`` once per process
-    (the operating system shares the pages between the workers). A hand-off for one run, not a cache: results
-    reused across runs go through :class:`pip_tunnel.store.Store`.
-
-    Parameters
-    ----------
-    folder : path-like
-        The folder written by :meth:`save`.
-    """
-
-    _open: dict = {}  # (folder, name) -> memory map, per process
-
-    def __init__(self, folder):
-        self.folder = str(folder)
-
-    def __repr__(self) -> str:
-        return f"MappedArrays({self.folder!r})"
-
-    def __getstate__(self):
-        return {"folder": self.folder}
-
-    def __setstate__(self, state):
-        self.folder = state["folder"]
-
-    @classmethod
-    def save(cls, folder, arrays: dict) -> "MappedArrays":
-        """Write each array to ``folder/NAME.npy`` atomically (no pickle: object arrays are refused)."""
-        import tempfile
-
-        import numpy as np
-
-        os.makedirs(folder, exist_ok=True)
-        for name, a in arrays.items():
-            a = np.asarray(a)
-            if not str(name).isidentifier() or a.dtype.hasobject:
-                raise ValueError(f"MappedArrays: {name!r} must be an identifier naming a plain numeric array")
-            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=folder)
-            try:
-                with os.fdopen(fd, "wb") as fh:
-                    np.save(fh, a, allow_pickle=False)
-                os.replace(tmp, os.path.join(folder, f"{name}.npy"))
-            except BaseException:
-                with contextlib.suppress(OSError):
-                    os.unlink(tmp)
-                raise
-        return cls(folder)
-
-    def __getitem__(self, name: str):
-        import numpy as np
-
-        key = (self.folder, name)
-        if key not in self._open:
-            self._open[key] = np.load(os.path.join(self.folder, f"{name}.npy"), mmap_mode="r", allow_pickle=False)
-        return self._open[key]
 
 
 def make_runner(workers: int = 1, scheduler: str | None = None, cluster: str | None = None):

@@ -27,6 +27,9 @@ name in the process that runs the point)::
 again, after a crash or even ``kill -9``, computes only the points without a file whose key (a fingerprint of the
 evaluator, kind, case dict, layout, seed and package version) matches: results are identical to an uninterrupted
 run. Failed points are kept unless ``--retry-failed``; ``--fresh`` recomputes every point and clears the cache.
+``[study] cache_limit_GB`` is enforced after every point with :meth:`pip_tunnel.store.Store.trim` (least
+recently used first); it sees the Store's entries (``ROOT/<key>/<name>.npz``) only, not folders an evaluator
+keeps beside them in its own layout.
 One point of every Green's-function group that has no finished point runs first, then the rest, so that
 parallel workers find the group's Green's functions in the cache instead of computing them twice.
 """
@@ -35,6 +38,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import shutil
 import socket
 import time
 import traceback
@@ -314,8 +318,11 @@ def run_study(study: Study, out_dir, *, runner=None, fresh: bool = False, retry_
     if fresh:
         for p in study.points:
             point_path(out, p.index).unlink(missing_ok=True)
-        n = Store(cache_root).clear()
-        prog(f"--fresh: point files removed, {n} cache entries cleared")
+        if cache_root == out / "cache":  # the study's own cache: whatever layout the evaluator used in it
+            shutil.rmtree(cache_root, ignore_errors=True)
+            prog("--fresh: point files and the study's cache removed")
+        else:  # a cache shared with other studies: only the Store's entries
+            prog(f"--fresh: point files removed, {Store(cache_root).clear()} entries of {cache_root} cleared")
     old = out / "study.json"
     if old.exists():
         try:

@@ -10,7 +10,7 @@ import pytest
 
 from optim.ga import minimize
 from optim.registry import JOBS, Job, join_subcommand, register
-from optim.runners import WORKER_ENV, MappedArrays, ProcessRunner, SerialRunner, make_runner, worker_threads
+from optim.runners import WORKER_ENV, ProcessRunner, SerialRunner, make_runner, worker_threads
 
 
 def rosenbrock(X):
@@ -109,24 +109,30 @@ def test_two_word_jobs_are_sub_subcommands():
 class _SumOf:
     """An objective that needs large precomputed data: it carries their folder, not the arrays."""
 
-    def __init__(self, data):
-        self.data = data
+    def __init__(self, folder):
+        self.folder = str(folder)
 
     def __call__(self, X):
-        w = self.data["weights"]
+        from dva_coupling.storage import load_arrays
+
+        w = load_arrays(self.folder, mmap=True)[0]["weights"]
+        assert isinstance(w, np.memmap)
         return X @ np.asarray(w[: X.shape[1]])
 
 
 def test_large_data_travel_as_memory_mapped_paths(tmp_path):
+    """16 MB of weights: refused as an item, fine as a folder that each worker memory-maps
+    (dva_coupling.storage, the absorber stage's own format)."""
     import pickle
 
-    w = np.linspace(0.0, 1.0, 2_000_000)  # 16 MB: refused as an item, fine as a path
-    data = MappedArrays.save(tmp_path / "shared", {"weights": w})
-    obj = _SumOf(data)
+    from dva_coupling.storage import save_arrays
+
+    w = np.linspace(0.0, 1.0, 2_000_000)
+    save_arrays(tmp_path / "shared", {"weights": w}, {"what": "test weights"})
+    obj = _SumOf(tmp_path / "shared")
     assert len(pickle.dumps(obj)) < 500
     X = np.arange(12.0).reshape(6, 2)
     with ProcessRunner(2) as pool:
         np.testing.assert_array_equal(pool(obj, X), X @ w[:2])
-    assert isinstance(data["weights"], np.memmap)
-    with pytest.raises(ValueError, match="plain numeric array"):
-        MappedArrays.save(tmp_path / "bad", {"x": np.array([object()])})
+        with pytest.raises(ValueError, match="max_task_bytes"):
+            pool(square, [w])

@@ -370,3 +370,17 @@ def test_a_missing_evaluator_stops_before_any_point_is_recorded(tmp_path, capsys
     monkeypatch.setenv("TUNNELVIB_CASE_MODULE", "tests.no_such_case_module")
     assert main(["study", str(s), "--out", str(tmp_path / "out"), "--dry-run"]) == 1
     assert "case module 'tests.no_such_case_module' cannot be imported" in capsys.readouterr().err
+
+
+def test_fresh_recomputes_every_point_and_empties_the_cache(tmp_path, counter):
+    s = study_file(tmp_path, AXES_2x2)
+    _run(s, tmp_path / "out")
+    (tmp_path / "out" / "cache" / "evaluator-folder").mkdir()  # an evaluator's own layout beside the Store's
+    r = _run(s, tmp_path / "out", fresh=True)
+    c = counts(counter)
+    assert r.extra["computed"] == 4 and len(c["eval"]) == 8 and len(c["greens"]) == 8
+    assert not (tmp_path / "out" / "cache" / "evaluator-folder").exists()
+    shared = study_file(tmp_path, AXES_2x2, study=f'cache_dir = "{tmp_path / "shared"}"', name="shared.toml")
+    _run(shared, tmp_path / "a")
+    _run(shared, tmp_path / "a", fresh=True)  # a shared cache: the Store's entries cleared, nothing else
+    assert len(counts(counter)["greens"]) == 16
