@@ -5,6 +5,9 @@ A study file (TOML)::
     base = "H20"              # a preset name (optim.case.preset_dict) ... or base_file = "case.toml"
     quick = true              # with base: the preset's quick grids (optional, default false)
 
+    [case]                    # optional: fixed changes of the base case (dotted case-file keys), before the axes
+    "design.positions_m" = [3.55]
+
     [study]
     kind = "layout"           # "layout": a fixed design's insertion loss per point; "design": a GA per point
     combine = "product"       # "product": every combination of the axes; "zip": the i-th value of every axis
@@ -26,7 +29,7 @@ A study file (TOML)::
     count = 15                # absorbers in the row
 
 Each point is the base case's dict (``optim.case.preset_dict`` or ``case_to_dict(load_case(base_file))``) with
-the axis values substituted, made a case by ``optim.case.case_from_dict`` (its ``CaseError`` names the key of
+the ``[case]`` changes and then the axis values substituted, made a case by ``optim.case.case_from_dict`` (its ``CaseError`` names the key of
 an invalid value). A malformed study file raises :class:`StudyError` (``tunnelvib``: exit 2) naming the key,
 the value and what is allowed (an unknown axis key with the nearest valid one).
 
@@ -79,7 +82,7 @@ STAGE_RULES = {
 POINT_SECONDS = {"layout": 5.0, "design": 600.0}
 #: default wall time of one Green's-function set [s]: H25 on the 2048 × 2048 grid, 2 cores (README)
 GREENS_SECONDS = 45.0
-_ALLOWED_TOP = ("base", "base_file", "quick", "study", "axes", "layout")
+_ALLOWED_TOP = ("base", "base_file", "quick", "study", "case", "axes", "layout")
 _ALLOWED_STUDY = ("kind", "combine", "seed", "seeds", "cache_limit_GB", "cache_dir")
 _KINDS = ("layout", "design")
 _COMBINES = ("product", "zip")
@@ -392,10 +395,10 @@ def _axis_values(path, key: str, spec) -> tuple:
     return tuple(spec)
 
 
-def _coerce(path, key: str, values: tuple, like) -> tuple:
+def _coerce(path, key: str, values: tuple, like, what: str = "axis") -> tuple:
     """Values of the type of the base value ``like`` (int -> float for float keys)."""
-    def bad(v, what):
-        return _err(path, f"axis {key!r}: value {v!r} is not {what} (the base case has {like!r})")
+    def bad(v, kind):
+        return _err(path, f"{what} {key!r}: value {v!r} is not {kind} (the base case has {like!r})")
     out = []
     for v in values:
         if isinstance(like, bool):
@@ -414,6 +417,10 @@ def _coerce(path, key: str, values: tuple, like) -> tuple:
         elif isinstance(like, list):
             if not isinstance(v, list):
                 raise bad(v, "a list")
+            if like and isinstance(like[0], float):
+                if not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
+                    raise bad(v, "a list of numbers")
+                v = [float(x) for x in v]
         out.append(v)
     if len(set(map(repr, out))) != len(out):
         raise _err(path, f"axis {key!r} repeats a value: {list(values)}")
@@ -532,6 +539,12 @@ def load_study(path, hooks: Hooks | None = None) -> Study:
             raise _err(path, f"base_file {str(doc['base_file'])!r}: {exc}") from None
     flat = flatten(base_dict)
     tables = sorted({k.rsplit(".", 1)[0] for k in flat if "." in k})
+    for key, v in _table(path, doc, "case", None).items():  # fixed changes of the base, before the axes
+        if key not in flat:
+            hint = f"; {key!r} is a table, give one of its keys" if key in tables else _nearest(key, flat)
+            raise _err(path, f"unknown case key {key!r} in [case]{hint}")
+        base_dict = _substitute(base_dict, key, _coerce(path, key, (v,), flat[key], what="case key")[0])
+    flat = flatten(base_dict)
 
     layout_t = _table(path, doc, "layout", list(LAYOUT_KEYS))
     if kind == "design" and layout_t:

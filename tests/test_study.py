@@ -384,3 +384,17 @@ def test_fresh_recomputes_every_point_and_empties_the_cache(tmp_path, counter):
     _run(shared, tmp_path / "a")
     _run(shared, tmp_path / "a", fresh=True)  # a shared cache: the Store's entries cleared, nothing else
     assert len(counts(counter)["greens"]) == 16
+
+
+def test_case_table_changes_the_base_before_the_axes(tmp_path):
+    text = study_file(tmp_path, AXES_2x2).read_text()
+    s = tmp_path / "c.toml"
+    s.write_text(text.replace("[study]", '[case]\n"design.positions_m" = [3, 3.55]\n"soil.density_kg_per_m3" = 1800\n'
+                                         "[study]"))
+    st = load_study(s, HOOKS)
+    assert {p.case.positions for p in st.points} == {(3.0, 3.55)} and st.points[0].case.soil_density == 1800.0
+    assert st.input_hash != load_study(study_file(tmp_path, AXES_2x2, name="plain.toml"), HOOKS).input_hash
+    s.write_text(text.replace("[study]", '[case]\n"design.position_m" = [3.55]\n[study]'))
+    with pytest.raises(StudyError, match="unknown case key 'design.position_m' in \\[case\\] \\(nearest valid: "
+                                         "'design.positions_m'\\)"):
+        load_study(s, HOOKS)
