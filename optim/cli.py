@@ -5,11 +5,14 @@ Commands::
     tunnelvib run [--out DIR] [--quick] [--fresh] [--soil hard|soft]
     tunnelvib passby [--case H20|H25|S20|S25] [--out DIR] [--quick] [--seed N] [--fresh]
     tunnelvib info
+    tunnelvib study STUDY.toml [--out DIR] [--dry-run] [--workers N] [--scheduler ADDRESS | --cluster local] [--fresh]
+    tunnelvib study report STUDY_DIR
     tunnelvib --version
 
 ``run`` is the PiP point-load job (:func:`optim.jobs.pip_point_load`), ``passby`` a train pass-by over a seed-003
 case on the double-deck model (:func:`optim.passby_job.seed_passby`), ``info`` prints the built-in parameters and
-the conventions.
+the conventions, ``study`` a batch study over a parameter grid (:mod:`optim.study`) and ``study report`` redraws
+its table and plots (:mod:`optim.study_report`).
 
 Only argparse is imported at module level so that ``tunnelvib --help`` is instant; every command imports
 what it needs when it runs.
@@ -86,14 +89,15 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``tunnelvib`` console script; returns the exit code.
 
     0 success; 1 invalid parameters (reported by the library); 2 bad command line, an invalid case (file)
-    (``optim.case.CaseError``) or an output folder that cannot be written; 130 interrupted (Ctrl-C: finished
-    chunks stay cached, the same command resumes).
+    (``optim.case.CaseError``), a malformed input file such as a study file (:class:`optim.jobtools.InputError`)
+    or an output folder that cannot be written; 130 interrupted (Ctrl-C: finished chunks stay cached, the same
+    command resumes). A ``ValueError`` with an ``exit_code`` attribute exits with that code.
     """
     from optim.jobtools import OutputDirError, compile_notice, prepare_out_dir
-    from optim.registry import get_job
+    from optim.registry import get_job, join_subcommand
 
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_subcommand(sys.argv[1:] if argv is None else list(argv)))
     job = get_job(args._job)
     try:
         out = prepare_out_dir(args.out) if job.writes_files else None
@@ -108,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except ValueError as exc:  # invalid parameters reported by the library: a message, not a traceback
         print(f"tunnelvib {args.command}: error: {exc}", file=sys.stderr)
-        return getattr(exc, "exit_code", 1)  # optim.case.CaseError: an invalid case (file) exits with 2
+        return getattr(exc, "exit_code", 1)  # CaseError, InputError (a malformed case or study file): 2
     print(result.summary)
     return 0
 
