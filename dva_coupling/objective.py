@@ -411,10 +411,10 @@ _SAVED = ("omega", "k", "floor_resp", "strip_resp", "rail_resp", "weight", "forc
 
 def save_objective(obj: EnergyObjective, path) -> "Path":
     """Write what :meth:`EnergyObjective.energy` and :meth:`~EnergyObjective.evaluate` need to folder ``path``
-    (npy arrays + JSON header, no pickle; :mod:`dva_coupling.storage`)."""
+    (npy arrays + JSON header, no pickle; :mod:`pip_tunnel.storage`)."""
     from dataclasses import asdict
 
-    from .storage import save_arrays
+    from pip_tunnel.storage import save_arrays
 
     c = obj.case
     sp = c.lattice.spec
@@ -443,7 +443,7 @@ def load_objective(path, *, mmap: bool = True, verify: bool = False) -> EnergyOb
     from pip_tunnel.lattice import LatticeSpec
 
     from .floor_host import FloorHostCase
-    from .storage import StorageError, load_arrays
+    from pip_tunnel.storage import StorageError, load_arrays
 
     a, h = load_arrays(path, mmap=mmap, verify=verify)
     grid = MovingFrameGrid(*h["grid"])

@@ -70,41 +70,63 @@ def _kernel_grid(design):
     return max(span, design.spacing_step), max(0.5 * span, step), step
 
 
+def lattice_key(case) -> str:
+    """Fingerprint of what the Green's functions of ``case`` depend on: model, speed, grid, band, strip,
+    candidate floor positions and the kernel grid (not the train, the unevenness, the design or the GA)."""
+    sep, off, step = _kernel_grid(case.design)
+    return fingerprint("lattice", case.model, case.grid, case.f_max, case.strip, tuple(case.design.positions),
+                       case.tol, sep, off, step)
+
+
 def objective_key(case) -> str:
     """Fingerprint of everything the energy objective of ``case`` depends on (not the design or the GA)."""
-    sep, off, step = _kernel_grid(case.design)
     seed = case.profile_seed if case.excitation == "realisation" else None
-    return fingerprint("energy-objective", case.model, case.train, case.grid, case.f_max, case.strip,
-                       tuple(case.design.positions), case.excitation, case.track_class, seed, case.tol, sep, off,
-                       step)
+    return fingerprint("energy-objective", lattice_key(case), case.train, case.excitation, case.track_class, seed)
+
+
+def _cached(path, load, progress, what):
+    from pip_tunnel.storage import StorageError
+
+    if path is None or not path.exists():
+        return None
+    try:
+        obj = load(path)
+        if progress:
+            progress(f"{what}: loaded from the cache ({path})")
+        return obj
+    except StorageError as exc:
+        if progress:
+            progress(f"cached {what} damaged ({exc}); recomputing")
+        shutil.rmtree(path, ignore_errors=True)
+        return None
 
 
 def objective_for(case, *, cache_root=None, progress=None):
-    """The :class:`~dva_coupling.EnergyObjective` of ``case``, from ``cache_root`` if it was computed before
-    (memory-mapped), else computed and saved there (atomically: a killed run leaves no partial folder)."""
-    from dva_coupling.objective import EnergyObjective, load_objective
-    from dva_coupling.storage import StorageError
+    """The :class:`~dva_coupling.EnergyObjective` of ``case`` and its cache folder.
 
-    key = objective_key(case)
-    path = None if cache_root is None else Path(cache_root) / "objective" / key
-    if path is not None and path.exists():
-        try:
-            obj = load_objective(path)
-            if progress:
-                progress(f"Green's functions and forces: loaded from the cache ({path})")
-            return obj, path
-        except StorageError as exc:
-            if progress:
-                progress(f"cached objective damaged ({exc}); recomputing")
-            shutil.rmtree(path, ignore_errors=True)
+    Two cache levels under ``cache_root`` (folders of .npy arrays written atomically, memory-mapped when read):
+    ``lattice/<key>`` holds the Green's functions (shared by every case that differs only in train,
+    unevenness, excitation, design or GA) and ``objective/<key>`` the objective (adds the forces)."""
+    from dva_coupling.objective import EnergyObjective, load_objective
+    from pip_tunnel.lattice import load_lattice, save_lattice
+
+    root = None if cache_root is None else Path(cache_root)
+    path = None if root is None else root / "objective" / objective_key(case)
+    obj = _cached(path, load_objective, progress, "energy objective (Green's functions and forces)")
+    if obj is not None:
+        return obj, path
+    lpath = None if root is None else root / "lattice" / lattice_key(case)
+    lat = _cached(lpath, load_lattice, progress, "Green's functions")
     sep, off, step = _kernel_grid(case.design)
     t0 = time.perf_counter()
     obj = EnergyObjective(case.model, case.speed, grid=case.grid, seed=case.profile_seed,
                           excitation=case.excitation, train=case.train, track_class=case.track_class,
                           strip=_strip(case), floor_points=case.design.positions, f_max=case.f_max, tol=case.tol,
-                          max_separation=sep, max_offset=off, offset_step=step, progress=progress)
+                          max_separation=sep, max_offset=off, offset_step=step, lattice=lat, progress=progress)
     if progress:
         progress(f"Green's functions and forces: {time.perf_counter() - t0:.0f} s")
+    if lpath is not None and lat is None:
+        save_lattice(obj.case.lattice, lpath)
     if path is not None:
         obj.save(path)
     return obj, path
@@ -297,7 +319,13 @@ def evaluate_point(case, kind, layout, out_dir, *, cache_root=None, seed=None, l
     if seed is not None:
         case = case.with_(profile_seed=int(seed), ga=case.ga.__class__(**{**asdict(case.ga), "seed": int(seed)}))
     t0 = time.perf_counter()
-    obj, path = objective_for(case, cache_root=cache_root)
+    if kind == "layout":
+        from dataclasses import replace
+
+        # a fixed layout needs the Green's functions of its own row only
+        case = case.with_(design=replace(case.design, positions=(float(layout["y_d"]),)))
+    progress = None if log is None else Progress(log)
+    obj, path = objective_for(case, cache_root=cache_root, progress=progress)
     e0 = obj.energy()
     if kind == "layout":
         lay = (AbsorberRow(Absorber(layout["m_d"], layout["f_d"], layout["c_d"]), layout["y_d"], layout["l_d"],

@@ -166,10 +166,21 @@ class _PointTask:
         rec["finished"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
         write_point(self.out_dir, rec)
         if self.cache_limit is not None:
-            from pip_tunnel.store import Store
-
-            Store(self.cache_root).trim(self.cache_limit)
+            _trim_caches(self.cache_root, self.cache_limit)
         return rec
+
+
+def _trim_caches(cache_root, limit: float) -> None:
+    """Enforce the study's cache limit over both kinds of entries: the Store's verified files and the saved
+    folders of Green's functions and objectives (optim.design_job), least recently used first."""
+    from pip_tunnel.storage import folder_bytes, trim_folders
+    from pip_tunnel.store import Store
+
+    root = Path(cache_root)
+    folders = [root / "lattice", root / "objective"]
+    used = sum(folder_bytes(d) for f in folders if f.is_dir() for d in f.iterdir() if (d / "header.json").is_file())
+    Store(root).trim(max(limit - used, 1.0))
+    trim_folders(folders, max(limit - Store(root).size(), 0.0))
 
 
 # ---- planning ------------------------------------------------------------------------------------------
@@ -379,7 +390,7 @@ def run_study(study: Study, out_dir, *, runner=None, fresh: bool = False, retry_
         if own:
             runner.close()
     if limit is not None:
-        Store(cache_root).trim(limit)
+        _trim_caches(cache_root, limit)
     res = write_report(out, log=prog.log, plots=plots, netcdf=netcdf)
     res.chunks_computed, res.chunks_cached = len(results), len(done)
     res.extra.update(computed=len(results), reused=len(done))

@@ -42,7 +42,7 @@ from .kx_integrals import fit_residues, kernel_transform, near_real_poles, refin
 from .moving_frame import MovingFrameGrid
 from .track import kelvin_receptance
 
-__all__ = ["LatticeSpec", "LatticeGreens", "lattice_greens", "SOIL_PARITY"]
+__all__ = ["LatticeSpec", "LatticeGreens", "lattice_greens", "SOIL_PARITY", "save_lattice", "load_lattice"]
 
 
 #: k-parity P of the soil components (u_r, u_θ, u_x, t_r, t_θ, t_x) under x → −x
@@ -494,3 +494,42 @@ def _column_kernels(spec, m, kgrid, J_m, st, so, pole_info, ext_st, ext_so,
                                    Fe.reshape(Fs.shape[0] * Fs.shape[1] * Fs.shape[2], int(in_s.sum())), par, dk)
             hs = hs.reshape(n_s, len(comps), n_y, off.size)
             kernel_strip[:, :, comps, m] = np.moveaxis(hs, 2, 0).astype(np.complex64)
+
+
+# ---- saving and loading (pip_tunnel.storage: npy folder + JSON header, no pickle, memory-mappable) --------
+_ARRAYS = ("struct", "strip", "kernel_ff", "kernel_strip", "kernel_rails",
+           "kernel_ff_naive", "kernel_strip_naive", "kernel_rails_naive")
+
+
+def save_lattice(lat: LatticeGreens, path):
+    """Write ``lat`` to folder ``path`` (atomic; arrays as .npy, the spec and labels in the JSON header)."""
+    from .storage import save_arrays
+
+    sp = lat.spec
+    arrays = {n: np.asarray(getattr(lat, n)) for n in _ARRAYS if getattr(lat, n) is not None}
+    counts = [p.size for p in lat.poles]
+    arrays["poles"] = np.concatenate(lat.poles) if lat.poles else np.zeros(0, complex)
+    header = {"grid": [sp.grid.n, sp.grid.dt, sp.grid.speed], "floor_points": list(sp.floor_points),
+              "strip": [list(x) for x in sp.strip], "omega_tilde_max": sp.omega_tilde_max,
+              "omega_max": sp.omega_max, "k_struct": sp.k_struct, "separations": list(sp.separations),
+              "offsets": list(sp.offsets), "tol": sp.tol, "k_interp": sp.k_interp,
+              "naive_kernels": sp.naive_kernels, "labels": list(lat.struct_labels), "pole_counts": counts,
+              "meta": {k: v for k, v in lat.meta.items() if isinstance(v, (int, float, str))}}
+    return save_arrays(path, arrays, header)
+
+
+def load_lattice(path, *, mmap: bool = True, verify: bool = False) -> LatticeGreens:
+    """A :class:`LatticeGreens` from a folder written by :func:`save_lattice` (arrays memory-mapped)."""
+    from .storage import load_arrays
+
+    a, h = load_arrays(path, mmap=mmap, verify=verify)
+    spec = LatticeSpec(MovingFrameGrid(*h["grid"]), tuple(h["floor_points"]), tuple(tuple(x) for x in h["strip"]),
+                       h["omega_tilde_max"], h["omega_max"], h["k_struct"], tuple(h["separations"]),
+                       tuple(h["offsets"]), h["tol"], h["k_interp"], h["naive_kernels"])
+    poles, c0 = [], 0
+    for n in h["pole_counts"]:
+        poles.append(np.asarray(a["poles"][c0:c0 + n]))
+        c0 += n
+    return LatticeGreens(spec, tuple(h["labels"]), a["struct"], a["strip"], a["kernel_ff"], a["kernel_strip"],
+                         a["kernel_rails"], poles, dict(h["meta"]), a.get("kernel_ff_naive"),
+                         a.get("kernel_strip_naive"), a.get("kernel_rails_naive"))

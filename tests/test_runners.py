@@ -113,7 +113,7 @@ class _SumOf:
         self.folder = str(folder)
 
     def __call__(self, X):
-        from dva_coupling.storage import load_arrays
+        from pip_tunnel.storage import load_arrays
 
         w = load_arrays(self.folder, mmap=True)[0]["weights"]
         assert isinstance(w, np.memmap)
@@ -122,10 +122,10 @@ class _SumOf:
 
 def test_large_data_travel_as_memory_mapped_paths(tmp_path):
     """16 MB of weights: refused as an item, fine as a folder that each worker memory-maps
-    (dva_coupling.storage, the absorber stage's own format)."""
+    (pip_tunnel.storage, the absorber stage's own format)."""
     import pickle
 
-    from dva_coupling.storage import save_arrays
+    from pip_tunnel.storage import save_arrays
 
     w = np.linspace(0.0, 1.0, 2_000_000)
     save_arrays(tmp_path / "shared", {"weights": w}, {"what": "test weights"})

@@ -1,4 +1,4 @@
-"""Saving and loading the precomputed absorber-stage data without pickle, memory-mappable.
+"""Saving and loading large precomputed arrays without pickle, memory-mappable (lattices, objectives).
 
 A folder of ``.npy`` arrays (``np.load(mmap_mode="r")`` works on them) and a JSON header with the format
 version, the description of every non-array value (grid, strip, spec, labels, meta) and a sha256 per array.
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["save_arrays", "load_arrays", "StorageError"]
+__all__ = ["save_arrays", "load_arrays", "StorageError", "trim_folders", "folder_bytes"]
 
 FORMAT = 1
 
@@ -74,6 +74,10 @@ def load_arrays(path, *, mmap: bool = True, verify: bool = False) -> tuple[dict,
         raise StorageError(f"{hp}: unreadable header ({exc}); recompute and save again") from None
     if info.get("format") != FORMAT:
         raise StorageError(f"{hp}: format {info.get('format')!r}, expected {FORMAT}")
+    try:
+        os.utime(hp)  # last use, for least-recently-used eviction (trim_folders)
+    except OSError:
+        pass
     arrays = {}
     for name, dig in info["arrays"].items():
         f = path / f"{name}.npy"
@@ -85,3 +89,29 @@ def load_arrays(path, *, mmap: bool = True, verify: bool = False) -> tuple[dict,
             raise StorageError(f"{f}: content hash differs from the header (damaged); recompute and save again")
         arrays[name] = a
     return arrays, info["header"]
+
+
+def folder_bytes(path) -> int:
+    """Bytes of the files in a saved folder."""
+    return sum(f.stat().st_size for f in Path(path).iterdir() if f.is_file())
+
+
+def trim_folders(roots, max_bytes: float) -> int:
+    """Delete least-recently-used saved folders (children of each root holding a ``header.json``) until their
+    total size is at most ``max_bytes``; returns the number deleted. Use is the header's mtime (touched on
+    every load)."""
+    folders = []
+    for root in roots:
+        root = Path(root)
+        if root.is_dir():
+            folders += [d for d in root.iterdir() if (d / "header.json").is_file()]
+    entries = sorted(((d / "header.json").stat().st_mtime, folder_bytes(d), d) for d in folders)
+    total = sum(e[1] for e in entries)
+    n = 0
+    for _, size, d in entries:
+        if total <= max_bytes:
+            break
+        shutil.rmtree(d, ignore_errors=True)
+        total -= size
+        n += 1
+    return n
