@@ -25,15 +25,13 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 from pip_tunnel._moving_windows import soil_k_window  # noqa: E402
-from pip_tunnel.moving_frame import MovingFrameGrid  # noqa: E402
 from pip_tunnel.moving_greens import moving_frame_greens  # noqa: E402
-from pip_tunnel.presets import seed_case, seed_case_speed  # noqa: E402
+from pip_tunnel.presets import SEED_GRID, SEED_SOIL_RADIUS, seed_case, seed_case_speed, seed_receivers  # noqa: E402
 
 
 def _labels():
-    ys = [round(-4.95 + 0.5 * j, 2) for j in range(20)]
-    src = ["rail1", "rail2"] + [("floor", y) for y in ys]
-    soil = [("soil", 12.0, j * np.pi / 20) for j in range(21)]
+    src = list(seed_receivers(rails=True, soil=False))  # rails + pip_tunnel.presets.SEED_FLOOR_POINTS
+    soil = list(seed_receivers(floor=False))  # pip_tunnel.presets.SEED_STRIP
     return src, list(src), soil
 
 
@@ -50,7 +48,7 @@ def kernel_vs_twin(model, grid, src, struct, soil, n_points, wmax):
     from tests import naive_double_deck
 
     rng = np.random.default_rng(0)
-    K_soil = soil_k_window(model, grid.speed, wmax, 12.0, 1e-4)
+    K_soil = soil_k_window(model, grid.speed, wmax, SEED_SOIL_RADIUS, 1e-4)
     q = np.flatnonzero(np.abs(grid.omega) <= wmax)
     for region, p_idx, recs in (("soil window, all receivers", np.flatnonzero(np.abs(grid.k) <= K_soil), struct + soil),
                                 ("|k| <= 3 rad/m, structural", np.flatnonzero(np.abs(grid.k) <= 3.0), struct)):
@@ -79,9 +77,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     model = seed_case(args.case)
     v = seed_case_speed(args.case)
-    grid = MovingFrameGrid.seed(v)
+    grid = SEED_GRID.grid(v)
     src, struct, soil = _labels()
-    wmax = 2 * np.pi * 80.0 * (1 + v / model.soil.s_speed)
+    wmax = 2 * np.pi * SEED_GRID.f_max * (1 + v / model.soil.s_speed)
     kernel_vs_twin(model, grid, src, struct, soil, args.points, wmax)
     if args.skip_full:
         return 0

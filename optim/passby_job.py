@@ -20,6 +20,7 @@ from pip_tunnel import checks as chk
 from pip_tunnel.double_deck import DoubleDeckTunnel
 from pip_tunnel.greens import label_str, label_text
 from pip_tunnel.moving_frame import MovingFrameGrid
+from pip_tunnel.presets import SEED_FLOOR_POINTS, SEED_S10
 from pip_tunnel.store import Store
 from train import Train
 
@@ -28,8 +29,8 @@ from .registry import JobResult
 
 __all__ = ["PassbyConfig", "passby_job", "SOIL_S10"]
 
-#: soil receiver s10 of seed 003 (r = 12 m above the tunnel axis)
-SOIL_S10 = ("soil", 12.0, float(np.pi / 2))
+#: soil receiver s10 of seed 003 (r = 12 m above the tunnel axis; pip_tunnel.presets.SEED_S10)
+SOIL_S10 = SEED_S10
 _COMPONENTS = ("u_r", "u_theta", "u_x", "t_r", "t_theta", "t_x")
 
 
@@ -73,7 +74,7 @@ class PassbyConfig:
     train: Train | None = None
     track_class: int = 3
     seed: int = 1
-    receivers: tuple = ("rail1", ("floor", 3.55), SOIL_S10)
+    receivers: tuple = ("rail1", ("floor", SEED_FLOOR_POINTS[17]), SOIL_S10)  # floor y = 3.55 m
     soil_components: tuple = ("u_r", "t_r")
     tol: float = 1e-4
     name: str = "case"
@@ -120,15 +121,15 @@ class PassbyConfig:
         """A seed-003 case ("H20", "H25", "S20", "S25") as values.
 
         ``quick``: grid N = 1024, Δt = 1/120 s and a 40 Hz band instead of the seed's N = 2048, Δt = 1/240 s,
-        80 Hz. ``changes`` override any field.
+        80 Hz (``pip_tunnel.presets.QUICK_GRID``, ``SEED_GRID``). ``changes`` override any field.
         """
-        from pip_tunnel.presets import SEED_CASES, seed_case, seed_case_speed
+        from pip_tunnel.presets import QUICK_GRID, SEED_CASES, SEED_GRID, seed_case, seed_case_speed
 
         chk.one_of("PassbyConfig.seed_case case", case, tuple(SEED_CASES))
         v = seed_case_speed(case)
-        base = dict(model=seed_case(case), speed=v,
-                    grid=MovingFrameGrid(1024, 1 / 120, v) if quick else MovingFrameGrid.seed(v),
-                    f_max=40.0 if quick else 80.0, train=Train.preset("seed003"), seed=seed, name=case)
+        spec = QUICK_GRID if quick else SEED_GRID
+        base = dict(model=seed_case(case), speed=v, grid=spec.grid(v), f_max=spec.f_max,
+                    train=Train.preset("seed003"), seed=seed, name=case)
         base.update(changes)
         return cls(**base)
 

@@ -77,6 +77,15 @@ class MovingFrameGreens:
     soil_lines, soil_loads : ndarray, shapes (n_soil, 6, 8, len(p_soil), len(q)) and (8, n_src, len(p_soil), len(q))
         The soil field per unit junction line load and the junction line loads per source: soil = Σ_l
         lines × loads, (u_r, u_θ, u_x) [m²/N] and t = σ·e_r [1/m].
+    meta : dict
+        ``omega_tilde_max`` [rad/s], ``k_max`` and ``k_quasi_static`` [rad/m], ``tol``, ``points`` evaluated,
+        ``seconds``, ``dtype``, and ``fingerprint``: the :func:`pip_tunnel.store.fingerprint` of everything that
+        determines the numbers (model, grid, labels, windows, dtype, package version, numerics).
+
+    Notes
+    -----
+    :meth:`save` / :meth:`load` keep it on disk as a folder of ``.npy`` files plus a JSON header, which a pool
+    worker or a cluster node memory-maps instead of receiving the arrays by pickling.
     """
 
     grid: MovingFrameGrid
@@ -181,6 +190,42 @@ class MovingFrameGreens:
                 p0 = int(self.p_soil[0])
             yield self._full_band(block), p0
 
+    # ---- on disk, without pickle (pip_tunnel._greens_io) ----------------------------------------------------
+    def save(self, path, *, overwrite: bool = False):
+        """Write to the folder ``path``: one ``.npy`` file per array and ``header.json`` (format version, grid,
+        labels, conventions, units, meta with the fingerprint, a sha256 per file), atomically (a temporary
+        sibling folder renamed onto ``path``). ``overwrite``: replace an existing folder (else
+        ``FileExistsError``). Returns the path."""
+        from ._greens_io import save_greens
+
+        return save_greens(self, path, overwrite=overwrite)
+
+    @classmethod
+    def load(cls, path, *, mmap: bool = True, verify: bool = False) -> "MovingFrameGreens":
+        """Read a folder written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : path-like
+        mmap : bool
+            Memory-map the arrays read-only (``numpy.load(mmap_mode="r")``): pages are read when used, and
+            processes loading the same folder share them; False reads them into memory.
+        verify : bool
+            Also check the sha256 of every file against the header (reads every byte once).
+
+        Raises
+        ------
+        FileNotFoundError
+            No folder ``path``.
+        pip_tunnel.store.DamagedEntry
+            Header missing, unreadable or of another format version; an array file missing, truncated, of
+            another dtype or shape than the header says, or (``verify``) not matching its hash; arrays that do
+            not fit the labels. The message names the file and the reason.
+        """
+        from ._greens_io import load_greens
+
+        return load_greens(cls, path, mmap=mmap, verify=verify)
+
 
 def _physical_memory() -> float:
     """Physical memory of the machine [bytes] (a large number when the OS does not say)."""
@@ -233,6 +278,153 @@ def _fingerprint(model, grid, labels, extra) -> str:
     # every value that determines a chunk (the model and grid by value, the labels, the windows and dtype, the
     # chunk size) plus, through store.fingerprint, the package version and every tolerance of pip_tunnel.config
     return store.fingerprint("moving_frame_greens", model, grid, labels, extra, CHUNK_POINTS)
+
+
+@dataclass(frozen=True)
+class _Windows:
+    """The evaluated windows of :func:`moving_frame_greens` (grid indices; module docstring)."""
+
+    wmax: float  # ω̃ band [rad/s]
+    q_idx: np.ndarray  # ω̃ columns
+    kstr: float  # structural |k| limit [rad/m]
+    p_struct: np.ndarray
+    p_soil: np.ndarray
+    K_qs: float  # quasi-static |k| [rad/m]
+    p_interp: np.ndarray
+    p_direct: np.ndarray
+    struct_labels: list
+    soil_labels: list
+
+
+def _windows(model, grid, sources, receivers, omega_tilde_max, f_max, k_max, tol, interpolate) -> _Windows:
+    """Band, structural and soil k windows and the quasi-static rows (module docstring)."""
+    v = grid.speed
+    if omega_tilde_max is None:
+        omega_tilde_max = 2 * math.pi * chk.positive("f_max", f_max, "Hz") * (1 + v / model.soil.s_speed)
+    wmax = min(chk.positive("omega_tilde_max", omega_tilde_max, "rad/s"), float(np.max(np.abs(grid.omega))))
+    q_idx = np.flatnonzero(np.abs(grid.omega) <= wmax)
+    k = grid.k
+    floor_pts = [float(r[1]) for r in receivers if not isinstance(r, str) and r[0] == "floor"]
+    if k_max == "auto":
+        floor_src = [float(s_[1]) for s_ in sources if not isinstance(s_, str)]
+        kstr = structural_k_window(model, v, wmax, float(np.max(np.abs(k))), tol, floor_pts, floor_src)
+    else:
+        kstr = np.inf if k_max is None else chk.positive("k_max", k_max, "rad/m")
+    p_struct = np.flatnonzero(np.abs(k) <= kstr)
+    soil_labels = [r for r in receivers if not isinstance(r, str) and r[0] == "soil"]
+    struct_labels = [r for r in receivers if isinstance(r, str) or r[0] != "soil"]
+    if soil_labels:
+        r_min = min(float(r[1]) for r in soil_labels)
+        p_soil = np.flatnonzero(np.abs(k) <= soil_k_window(model, v, wmax, r_min, tol))
+    else:
+        p_soil = np.array([], int)
+    # quasi-static structural rows: interpolated in ω (only where the mirror row is interpolated as well)
+    K_qs = quasi_static_k(model, v, wmax) if interpolate else math.inf
+    jrow = grid.j
+    in_struct = set(int(x) for x in jrow[p_struct])
+    p_interp = np.array([p for p in p_struct if abs(k[p]) > K_qs and -int(jrow[p]) in in_struct], int)
+    p_direct = np.setdiff1d(p_struct, p_interp)
+    return _Windows(wmax, q_idx, kstr, p_struct, p_soil, K_qs, p_interp, p_direct, struct_labels, soil_labels)
+
+
+def _check_memory(win: _Windows, sources, dtype, max_bytes) -> None:
+    """Refuse (ValueError) a result larger than ``max_bytes`` (default 80 % of the machine's memory)."""
+    nQ, n_src = len(win.soil_labels), len(sources)
+    n_slots_est = len(_reciprocal_slots([label_str(r) for r in win.struct_labels],
+                                        [label_str(s_) for s_ in sources])[1])
+    itemsize = np.dtype(dtype).itemsize
+    need = itemsize * (n_slots_est * (win.p_direct.size * win.q_idx.size + win.p_interp.size * (QS_NODES + 1))
+                       + (nQ * 48 + 8 * n_src) * win.p_soil.size * win.q_idx.size)
+    limit = max_bytes if max_bytes is not None else 0.8 * _physical_memory()
+    if need > limit:
+        raise ValueError(
+            f"moving_frame_greens: the result would take {need / 1e9:.1f} GB (limit {limit / 1e9:.1f} GB): "
+            f"{win.p_soil.size} soil rows × {win.q_idx.size} columns for {nQ} soil receivers, {win.p_direct.size} "
+            "structural rows; use dtype=complex64, fewer receivers or sources, a lower f_max, or raise max_bytes"
+        )
+
+
+def _job_list(win: _Windows, grid):
+    """(name, k, ω, receivers, factored, (P, Q)) per kind of evaluation; soil rows carry the structural receivers
+    too. Also returns W, the ω range [rad/s] of each quasi-static row."""
+    k, v = grid.k, grid.speed
+    jobs = []
+    p_direct_only = np.setdiff1d(win.p_direct, win.p_soil) if win.soil_labels else win.p_direct
+    if win.struct_labels and p_direct_only.size:
+        Pd, Qd = half_points(p_direct_only, win.q_idx, grid)
+        jobs.append(("direct", k[Pd], grid.fixed_omega_at(Pd, Qd), win.struct_labels, False, (Pd, Qd)))
+    W = np.maximum(win.wmax + k[win.p_interp] * v, 0.0)
+    if win.struct_labels and win.p_interp.size:
+        nodes = chebyshev_nodes(np.where(W > 0, W, 1.0), QS_NODES)
+        kq = np.concatenate([np.repeat(k[win.p_interp], QS_NODES), k[win.p_interp]])
+        wq = np.concatenate([nodes.ravel(), np.zeros(win.p_interp.size)])
+        jobs.append(("interp", kq, wq, win.struct_labels, False, None))
+    if win.soil_labels:
+        Ps, Qs = half_points(win.p_soil, win.q_idx, grid)
+        jobs.append(("soil", k[Ps], grid.fixed_omega_at(Ps, Qs), win.struct_labels + win.soil_labels, True,
+                     (Ps, Qs)))
+    return jobs, W
+
+
+def _fill_chunks(model, grid, sources, win: _Windows, jobs, dtype, cache, fp, progress, t0):
+    """Evaluate the jobs chunk by chunk (from the cache when present) into the stored arrays; the mirror points
+    from H̃(−k, −ω̃) = conj H̃(k, ω̃). Peak memory: the stored result plus one chunk.
+
+    Returns (slots, direct, interp_nodes, interp_static, soil_lines, soil_loads, points evaluated).
+    """
+    p_direct, p_soil, p_interp, q_idx = win.p_direct, win.p_soil, win.p_interp, win.q_idx
+    n_src, nR, nQ = len(sources), len(win.struct_labels), len(win.soil_labels)
+    total = sum(job[1].size for job in jobs)
+    slots, first = _reciprocal_slots([label_str(r) for r in win.struct_labels], [label_str(s_) for s_ in sources])
+    n_slots = len(first)
+    fr, fs = np.array([f[0] for f in first], int), np.array([f[1] for f in first], int)
+    direct = np.zeros((n_slots, p_direct.size, q_idx.size), dtype)
+    interp_flat = np.zeros((n_slots, p_interp.size * (QS_NODES + 1)), dtype)
+    soil_lines = np.zeros((nQ, 6, 8, p_soil.size, q_idx.size), dtype)
+    soil_loads = np.zeros((8, n_src, p_soil.size, q_idx.size), dtype)
+    pos_d = np.full(grid.n, -1)
+    pos_d[p_direct] = np.arange(p_direct.size)
+    pos_s = np.full(grid.n, -1)
+    pos_s[p_soil] = np.arange(p_soil.size)
+    pos_q = np.full(grid.n, -1)
+    pos_q[q_idx] = np.arange(q_idx.size)
+    done_d = np.zeros((p_direct.size, q_idx.size), bool)
+    done_s = np.zeros((p_soil.size, q_idx.size), bool)
+    done = 0
+    for name, kk, ww, labels, factored, PQ in jobs:
+        for c0 in range(0, kk.size, CHUNK_POINTS):
+            sl = slice(c0, min(c0 + CHUNK_POINTS, kk.size))
+
+            def compute(sl=sl, name=name, kk=kk, ww=ww, labels=labels, factored=factored):
+                st, so = model.evaluate(kk[sl], ww[sl], sources, labels, factored=factored)
+                vals = (st,) if name != "soil" else (st, so[0], so[1])
+                return {f"a{i}": x.astype(dtype) for i, x in enumerate(vals)}
+
+            arrays = cache.get_or_compute(fp, f"{name}_{c0}", compute)[0] if cache is not None else compute()
+            vals = tuple(arrays[key] for key in sorted(arrays))
+            if name == "interp":
+                interp_flat[:, sl] = vals[0][fr, fs]
+            else:
+                P_, Q_ = PQ[0][sl], PQ[1][sl]
+                iq = pos_q[Q_]
+                if nR:
+                    keep = pos_d[P_] >= 0  # soil rows outside the structural window carry no structural values
+                    ip = pos_d[P_[keep]]
+                    direct[:, ip, iq[keep]] = vals[0][fr, fs][:, keep]
+                    done_d[ip, iq[keep]] = True
+                if name == "soil":
+                    ip = pos_s[P_]
+                    soil_lines[..., ip, iq] = vals[1]
+                    soil_loads[..., ip, iq] = vals[2]
+                    done_s[ip, iq] = True
+            done += kk[sl].size
+            if progress is not None:
+                progress(done, total, time.perf_counter() - t0)
+    for arr_list, rows, computed in (((direct,), p_direct, done_d), ((soil_lines, soil_loads), p_soil, done_s)):
+        _mirror_rows(arr_list, rows, q_idx, computed, grid.j)
+    interp_nodes = interp_flat[..., : p_interp.size * QS_NODES].reshape(n_slots, p_interp.size, QS_NODES)
+    interp_static = interp_flat[..., p_interp.size * QS_NODES:]
+    return slots, direct, interp_nodes, interp_static, soil_lines, soil_loads, total
 
 
 def moving_frame_greens(
@@ -292,131 +484,34 @@ def moving_frame_greens(
     v = grid.speed
     if v >= model.soil.s_speed:
         raise ValueError(f"train speed {v} m/s must be below the soil's shear-wave speed {model.soil.s_speed:.4g} m/s")
-    if omega_tilde_max is None:
-        omega_tilde_max = 2 * math.pi * chk.positive("f_max", f_max, "Hz") * (1 + v / model.soil.s_speed)
-    wmax = min(chk.positive("omega_tilde_max", omega_tilde_max, "rad/s"), float(np.max(np.abs(grid.omega))))
-    q_idx = np.flatnonzero(np.abs(grid.omega) <= wmax)
-    k = grid.k
-    floor_pts = [float(r[1]) for r in receivers if not isinstance(r, str) and r[0] == "floor"]
-    if k_max == "auto":
-        floor_src = [float(s_[1]) for s_ in sources if not isinstance(s_, str)]
-        kstr = structural_k_window(model, v, wmax, float(np.max(np.abs(k))), tol, floor_pts, floor_src)
-    else:
-        kstr = np.inf if k_max is None else chk.positive("k_max", k_max, "rad/m")
-    p_struct = np.flatnonzero(np.abs(k) <= kstr)
-    soil_labels = [r for r in receivers if not isinstance(r, str) and r[0] == "soil"]
-    struct_labels = [r for r in receivers if isinstance(r, str) or r[0] != "soil"]
-    if soil_labels:
-        r_min = min(float(r[1]) for r in soil_labels)
-        p_soil = np.flatnonzero(np.abs(k) <= soil_k_window(model, v, wmax, r_min, tol))
-    else:
-        p_soil = np.array([], int)
-    # quasi-static structural rows: interpolated in ω (only where the mirror row is interpolated as well)
-    K_qs = quasi_static_k(model, v, wmax) if interpolate else math.inf
-    jrow = grid.j
-    in_struct = set(int(x) for x in jrow[p_struct])
-    p_interp = np.array([p for p in p_struct if abs(k[p]) > K_qs and -int(jrow[p]) in in_struct], int)
-    p_direct = np.setdiff1d(p_struct, p_interp)
-    n_src = len(sources)
+    win = _windows(model, grid, sources, receivers, omega_tilde_max, f_max, k_max, tol, interpolate)
     t0 = time.perf_counter()
     cache = store.Store(cache_dir) if cache_dir is not None else None
-    labels_s = [list(map(label_str, sources)), list(map(label_str, struct_labels)), list(map(label_str, soil_labels))]
-    fp = _fingerprint(model, grid, labels_s, [float(wmax), float(kstr), tol, float(K_qs), str(np.dtype(dtype))])
-
-    jobs = []  # (name, k, ω, receivers, factored, (P, Q)); soil rows carry the structural receivers too
-    p_direct_only = np.setdiff1d(p_direct, p_soil) if soil_labels else p_direct
-    if struct_labels and p_direct_only.size:
-        Pd, Qd = half_points(p_direct_only, q_idx, grid)
-        jobs.append(("direct", k[Pd], grid.fixed_omega_at(Pd, Qd), struct_labels, False, (Pd, Qd)))
-    W = np.maximum(wmax + k[p_interp] * v, 0.0)
-    if struct_labels and p_interp.size:
-        nodes = chebyshev_nodes(np.where(W > 0, W, 1.0), QS_NODES)
-        kq = np.concatenate([np.repeat(k[p_interp], QS_NODES), k[p_interp]])
-        wq = np.concatenate([nodes.ravel(), np.zeros(p_interp.size)])
-        jobs.append(("interp", kq, wq, struct_labels, False, None))
-    if soil_labels:
-        Ps, Qs = half_points(p_soil, q_idx, grid)
-        jobs.append(("soil", k[Ps], grid.fixed_omega_at(Ps, Qs), struct_labels + soil_labels, True, (Ps, Qs)))
-    total = sum(job[1].size for job in jobs)
-    nR, nQ = len(struct_labels), len(soil_labels)
-    n_slots_est = len(_reciprocal_slots([label_str(r) for r in struct_labels], [label_str(s_) for s_ in sources])[1])
-    itemsize = np.dtype(dtype).itemsize
-    need = itemsize * (n_slots_est * (p_direct.size * q_idx.size + p_interp.size * (QS_NODES + 1))
-                       + (nQ * 48 + 8 * n_src) * p_soil.size * q_idx.size)
-    limit = max_bytes if max_bytes is not None else 0.8 * _physical_memory()
-    if need > limit:
-        raise ValueError(
-            f"moving_frame_greens: the result would take {need / 1e9:.1f} GB (limit {limit / 1e9:.1f} GB): "
-            f"{p_soil.size} soil rows × {q_idx.size} columns for {nQ} soil receivers, {p_direct.size} structural "
-            "rows; use dtype=complex64, fewer receivers or sources, a lower f_max, or raise max_bytes"
-        )
-    # destinations, filled chunk by chunk (peak memory: the stored result plus one chunk)
-    slots, first = _reciprocal_slots([label_str(r) for r in struct_labels], [label_str(s_) for s_ in sources])
-    n_slots = len(first)
-    fr, fs = np.array([f[0] for f in first], int), np.array([f[1] for f in first], int)
-    direct = np.zeros((n_slots, p_direct.size, q_idx.size), dtype)
-    interp_flat = np.zeros((n_slots, p_interp.size * (QS_NODES + 1)), dtype)
-    soil_lines = np.zeros((nQ, 6, 8, p_soil.size, q_idx.size), dtype)
-    soil_loads = np.zeros((8, n_src, p_soil.size, q_idx.size), dtype)
-    pos_d = np.full(grid.n, -1)
-    pos_d[p_direct] = np.arange(p_direct.size)
-    pos_s = np.full(grid.n, -1)
-    pos_s[p_soil] = np.arange(p_soil.size)
-    pos_q = np.full(grid.n, -1)
-    pos_q[q_idx] = np.arange(q_idx.size)
-    done_d = np.zeros((p_direct.size, q_idx.size), bool)
-    done_s = np.zeros((p_soil.size, q_idx.size), bool)
-    done = 0
-    for name, kk, ww, labels, factored, PQ in jobs:
-        for c0 in range(0, kk.size, CHUNK_POINTS):
-            sl = slice(c0, min(c0 + CHUNK_POINTS, kk.size))
-
-            def compute(sl=sl, name=name, kk=kk, ww=ww, labels=labels, factored=factored):
-                st, so = model.evaluate(kk[sl], ww[sl], sources, labels, factored=factored)
-                vals = (st,) if name != "soil" else (st, so[0], so[1])
-                return {f"a{i}": x.astype(dtype) for i, x in enumerate(vals)}
-
-            arrays = cache.get_or_compute(fp, f"{name}_{c0}", compute)[0] if cache is not None else compute()
-            vals = tuple(arrays[key] for key in sorted(arrays))
-            if name == "interp":
-                interp_flat[:, sl] = vals[0][fr, fs]
-            else:
-                P_, Q_ = PQ[0][sl], PQ[1][sl]
-                iq = pos_q[Q_]
-                if nR:
-                    keep = pos_d[P_] >= 0  # soil rows outside the structural window carry no structural values
-                    ip = pos_d[P_[keep]]
-                    direct[:, ip, iq[keep]] = vals[0][fr, fs][:, keep]
-                    done_d[ip, iq[keep]] = True
-                if name == "soil":
-                    ip = pos_s[P_]
-                    soil_lines[..., ip, iq] = vals[1]
-                    soil_loads[..., ip, iq] = vals[2]
-                    done_s[ip, iq] = True
-            done += kk[sl].size
-            if progress is not None:
-                progress(done, total, time.perf_counter() - t0)
-    for arr_list, rows, computed in (((direct,), p_direct, done_d), ((soil_lines, soil_loads), p_soil, done_s)):
-        _mirror_rows(arr_list, rows, q_idx, computed, jrow)
-    interp_nodes = interp_flat[..., : p_interp.size * QS_NODES].reshape(n_slots, p_interp.size, QS_NODES)
-    interp_static = interp_flat[..., p_interp.size * QS_NODES:]
+    labels_s = [list(map(label_str, sources)), list(map(label_str, win.struct_labels)),
+                list(map(label_str, win.soil_labels))]
+    fp = _fingerprint(model, grid, labels_s, [float(win.wmax), float(win.kstr), tol, float(win.K_qs),
+                                              str(np.dtype(dtype))])
+    jobs, W = _job_list(win, grid)
+    _check_memory(win, sources, dtype, max_bytes)
+    slots, direct, interp_nodes, interp_static, soil_lines, soil_loads, total = _fill_chunks(
+        model, grid, sources, win, jobs, dtype, cache, fp, progress, t0)
     return MovingFrameGreens(
         grid,
         tuple(label_str(s_) for s_ in sources),
-        tuple(label_str(r) for r in struct_labels),
-        tuple(label_str(r) for r in soil_labels),
-        q_idx,
-        p_struct,
-        p_soil,
-        p_direct,
+        tuple(label_str(r) for r in win.struct_labels),
+        tuple(label_str(r) for r in win.soil_labels),
+        win.q_idx,
+        win.p_struct,
+        win.p_soil,
+        win.p_direct,
         slots,
         direct,
-        p_interp,
+        win.p_interp,
         W,
         interp_nodes,
         interp_static,
         soil_lines,
         soil_loads,
-        {"omega_tilde_max": wmax, "k_max": kstr, "k_quasi_static": K_qs, "tol": tol, "points": total,
-         "seconds": time.perf_counter() - t0, "dtype": str(np.dtype(dtype))},
+        {"omega_tilde_max": win.wmax, "k_max": win.kstr, "k_quasi_static": win.K_qs, "tol": tol, "points": total,
+         "seconds": time.perf_counter() - t0, "dtype": str(np.dtype(dtype)), "fingerprint": fp},
     )

@@ -1,8 +1,13 @@
-"""Parameters of seed 003 (Tables 1-6) as values; the whole-model presets grow here."""
+"""Parameters of seed 003 (Tables 1-6) as values; the whole-model presets, receiver sets and grids grow here."""
 from __future__ import annotations
 
-from .materials import Soil, Tunnel
+import math
+from dataclasses import dataclass
+
+from . import checks as chk
 from .floor import Floor
+from .materials import Soil, Tunnel
+from .moving_frame import MovingFrameGrid
 from .track import Fastener, Rail, Track
 
 #: Seed 003 Table 1, hard soil
@@ -46,3 +51,88 @@ def seed_case_speed(name: str) -> float:
     if name not in SEED_CASES:
         raise ValueError(f"seed_case_speed name must be one of {tuple(SEED_CASES)}, got {name!r}")
     return SEED_CASES[name][1]
+
+
+# ---- receiver sets of the seed's pass-by (seed 003 §5.3; docs/design.md §3) ------------------------------------
+#: Floor points y_i = −4.95 + 0.5 i [m], i = 0 … 19, across the 10.9 m floor (rounded to the cm, so that
+#: ``("floor", 3.55)`` written by hand is the same point, i = 17)
+SEED_FLOOR_POINTS = tuple(round(-4.95 + 0.5 * i, 2) for i in range(20))
+#: Radius of the seed's soil receivers [m]
+SEED_SOIL_RADIUS = 12.0
+#: Soil receivers (r [m], θ [rad]) on the upper half circle r = 12 m, θ = jπ/20, j = 0 … 20 (θ from the
+#: horizontal on the +y side, π/2 straight up: j = 10 is the seed's receiver s10)
+SEED_STRIP = tuple((SEED_SOIL_RADIUS, j * math.pi / 20) for j in range(21))
+
+
+def seed_receivers(*, rails: bool = False, floor: bool = True, soil: bool = True) -> tuple:
+    """Labels of the seed's receivers for :meth:`DoubleDeckTunnel.greens` and :func:`moving_frame_greens`.
+
+    Parameters
+    ----------
+    rails : bool
+        Start with ``"rail1"``, ``"rail2"``.
+    floor : bool
+        Include the 20 floor points ``("floor", y)`` of :data:`SEED_FLOOR_POINTS` [m].
+    soil : bool
+        Include the 21 soil receivers ``("soil", r, θ)`` of :data:`SEED_STRIP` ([m], [rad]).
+
+    Returns
+    -------
+    tuple of labels
+        In the order rails, floor points (increasing y), soil receivers (increasing θ).
+    """
+    out = ("rail1", "rail2") if rails else ()
+    if floor:
+        out += tuple(("floor", y) for y in SEED_FLOOR_POINTS)
+    if soil:
+        out += tuple(("soil", r, th) for r, th in SEED_STRIP)
+    return out
+
+
+#: The seed's soil receiver s10: r = 12 m straight above the tunnel axis (θ = π/2)
+SEED_S10 = ("soil",) + SEED_STRIP[10]
+
+
+# ---- pass-by grids -----------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PassbyGridSpec:
+    """A pass-by grid without its speed: N samples, time step and the band of interest.
+
+    Parameters
+    ----------
+    n : int
+        Samples N of :class:`MovingFrameGrid` (even, ≥ 4).
+    dt : float
+        Time step Δt [s], > 0.
+    f_max : float
+        Highest fixed-frame frequency of interest [Hz], in (0, 1/(2Δt)] (seed Eq. 32 sets the force band).
+    """
+
+    n: int
+    dt: float
+    f_max: float
+
+    def __post_init__(self):
+        n = chk.integer("PassbyGridSpec.n", self.n, lo=4)
+        if n % 2:
+            raise ValueError(f"PassbyGridSpec.n must be even (MovingFrameGrid), got {n}")
+        chk.set_fields(self, n=n, dt=chk.positive("PassbyGridSpec.dt", self.dt, "s"))
+        object.__setattr__(self, "f_max", chk.in_range("PassbyGridSpec.f_max", self.f_max, 0.0, 0.5 / self.dt,
+                                                       lo_open=True, unit="Hz"))
+
+    def grid(self, speed: float) -> MovingFrameGrid:
+        """The :class:`MovingFrameGrid` of this spec at train speed ``speed`` [m/s]."""
+        return MovingFrameGrid(self.n, self.dt, speed)
+
+
+#: The seed's pass-by grid: N = 2048, Δt = 1/240 s (T = 8.53 s), band to 80 Hz (docs/design.md §3)
+SEED_GRID = PassbyGridSpec(2048, 1.0 / 240.0, 80.0)
+#: The quick pass-by grid of ``--quick`` jobs, validation scripts and tests: N = 1024, Δt = 1/120 s (the same
+#: T = 8.53 s), band to 40 Hz
+QUICK_GRID = PassbyGridSpec(1024, 1 / 120, 40.0)
+
+
+def quick_grid(speed: float) -> MovingFrameGrid:
+    """``MovingFrameGrid(1024, 1/120, speed)``: :data:`QUICK_GRID` at train speed ``speed`` [m/s] (use
+    ``QUICK_GRID.f_max`` = 40 Hz as its band)."""
+    return QUICK_GRID.grid(speed)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pip_tunnel.moving_frame import MovingFrameGrid
-from pip_tunnel.presets import seed_case
+from pip_tunnel.presets import QUICK_GRID, quick_grid, seed_case
 from train import Train
 from train.case import run_passby
 
@@ -21,7 +21,7 @@ def _run(v, seed, **kw):
         # the undamped floor/tunnel of the seed carry weakly leaky waves just below k_s, so the rail receptance
         # has not decayed at half the window (train.forces warns); the pass-by itself is what is tested here
         warnings.simplefilter("ignore", UserWarning)
-        return run_passby(MODEL, MovingFrameGrid(1024, 1 / 120, v), receivers=["rail1"], seed=seed, f_max=40.0, **kw)
+        return run_passby(MODEL, quick_grid(v), receivers=["rail1"], seed=seed, f_max=QUICK_GRID.f_max, **kw)
 
 
 @pytest.mark.validation

@@ -1,77 +1,33 @@
-"""A whole pass-by on the 2.5D double-deck model: Green's functions → forces → responses at x = 0.
+"""A whole pass-by on the 2.5D double-deck model: Green's functions → forces → responses.
 
 Seed 003 §2.2 and §5.3: moving-frame rail Green's functions of the model (rigid-floor Kelvin tail beyond the
 structural k window, :meth:`pip_tunnel.MovingFrameGreens.rails_h_tilde`), FRA random profiles on the two rails
 (uncorrelated, seeded), wheel/rail forces of the train (Eqs. 1-7), and pass-by time histories and spectra at
-the rails, floor points and soil receivers (Eqs. 8-9).
+the rails, floor points and soil receivers (Eqs. 8-9). :func:`run_passby` composes the three stages of
+:mod:`train.pipeline`, which can also be called one by one.
 """
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
-import numpy as np
-
 from pip_tunnel import checks as chk
-from pip_tunnel.config import fft_backend
-from pip_tunnel.greens import label_str
+from pip_tunnel.greens import SOIL_COMPONENTS
 from pip_tunnel.moving_frame import MovingFrameGrid
-from pip_tunnel.moving_greens import MovingFrameGreens, moving_frame_greens
 
-from .forces import train_forces
-from .passby import PassbyResult, passby
-from .unevenness import profile_spectrum, rail_profiles
+from .pipeline import FRA_MAX_WAVELENGTH, PassbyCase, ProfileSpec, passby_forces, passby_greens, passby_responses
 from .vehicle import Train
 
-#: upper wavelength limit of the FRA fit, 1000 ft [m] (docs/theory.md §6)
-FRA_MAX_WAVELENGTH = 304.8
-#: soil receiver components, in the order of the Green's functions
-COMPONENTS = ("u_r", "u_theta", "u_x", "t_r", "t_theta", "t_x")
+__all__ = ["run_passby", "PassbyCase", "COMPONENTS", "FRA_MAX_WAVELENGTH"]
 
-
-@dataclass(frozen=True)
-class PassbyCase:
-    """Everything of one pass-by.
-
-    Attributes
-    ----------
-    grid : MovingFrameGrid
-    greens : MovingFrameGreens
-        The moving-frame Green's functions used (rail sources).
-    unevenness : ndarray(complex), shape (2, N)
-        Profile spectra under the leading axle [m s] on ``grid.omega``.
-    forces : ndarray(complex), shape (2, n_axles, N)
-        Wheel/rail forces [N s] on ``grid.omega``; time histories via ``grid.history``.
-    structural : PassbyResult
-        Vertical displacement [m] (down) and velocity [m/s] at the structural receivers, in the order of
-        ``greens.structural_receivers``.
-    soil : dict
-        Component name (:data:`COMPONENTS`) → PassbyResult over ``greens.soil_receivers`` (displacements [m],
-        tractions σ·e_r [Pa]).
-    """
-
-    grid: MovingFrameGrid
-    greens: MovingFrameGreens
-    unevenness: np.ndarray
-    forces: np.ndarray
-    structural: PassbyResult
-    soil: dict
-
-    def contact_forces(self) -> np.ndarray:
-        """Dynamic wheel/rail force histories [N], shape (2, n_axles, N) (real)."""
-        return np.real(self.grid.history(self.forces))
-
-    def structural_index(self, label) -> int:
-        return self.greens.structural_receivers.index(label_str(label))
-
-    def soil_index(self, label) -> int:
-        return self.greens.soil_receivers.index(label_str(label))
+#: soil receiver components, in the order of the Green's functions (= pip_tunnel.greens.SOIL_COMPONENTS)
+COMPONENTS = SOIL_COMPONENTS
 
 
 def run_passby(model, grid: MovingFrameGrid, *, receivers=("rail1", "rail2"), train: Train | None = None,
                track_class: int = 3, seed: int, wavelengths=None, f_max: float = 80.0, tol: float = 1e-4,
-               soil_components=("u_r", "t_r"), cache_dir=None, progress=None) -> PassbyCase:
+               soil_components=("u_r", "t_r"), cache_dir=None, progress=None, x: float = 0.0) -> PassbyCase:
     """Run one pass-by of ``train`` (default: the seed's two-car train) over ``model``.
+
+    The composition ``passby_responses(g, passby_forces(g, model, train, ProfileSpec(seed, track_class,
+    wavelengths)), train, x=x)`` with ``g = passby_greens(model, grid, receivers)`` (:mod:`train.pipeline`).
 
     Parameters
     ----------
@@ -88,8 +44,7 @@ def run_passby(model, grid: MovingFrameGrid, *, receivers=("rail1", "rail2"), tr
     seed : int
         Seed of the random profiles (one seed, two uncorrelated rails).
     wavelengths : (float, float), optional
-        Profile wavelength band [m]; default (2πv/ω̃_max, min(N Δx̃, 304.8 m)): from the shortest wavelength the
-        force band excites (the seed extrapolates the FRA fit there, docs/theory.md §6) to the fit's upper limit.
+        Profile wavelength band [m] (:class:`train.pipeline.ProfileSpec`).
     f_max : float
         Highest fixed-frame frequency of interest [Hz] (seed Eq. 32 sets the ω̃ band from it).
     tol : float
@@ -99,6 +54,8 @@ def run_passby(model, grid: MovingFrameGrid, *, receivers=("rail1", "rail2"), tr
     cache_dir : path, optional
         Resumable cache of the Green's functions.
     progress : callable(done, total, seconds), optional
+    x : float
+        Section of the receivers [m] (default 0).
 
     Returns
     -------
@@ -110,28 +67,7 @@ def run_passby(model, grid: MovingFrameGrid, *, receivers=("rail1", "rail2"), tr
     seed = chk.integer("seed", seed, 0)
     for c in soil_components:
         chk.one_of("soil_components", c, COMPONENTS)
-    v = grid.speed
-    recs = ["rail1", "rail2"] + [r for r in receivers if label_str(r) not in ("rail1", "rail2")]
-    mg = moving_frame_greens(model, grid, ["rail1", "rail2"], recs, f_max=f_max, k_max="auto", tol=tol,
-                             cache_dir=cache_dir, progress=progress)
-    wmax = mg.meta["omega_tilde_max"]
-    h_rails = mg.rails_h_tilde(model.track.rail, model.track.fastener)
-    # The moving-frame solution is periodic in t with T = NΔt, so the profile must be periodic with L = vT:
-    # one period sampled at Δx̃ (N samples; a power-of-two N makes the synthesis period exactly L). Every axle
-    # then meets a smooth profile (a non-periodic segment would put a step, hence a force impulse, at the wrap).
-    lam = wavelengths if wavelengths is not None else (2 * math.pi * v / wmax, min(grid.length, FRA_MAX_WAVELENGTH))
-    x, r = rail_profiles(track_class, (grid.n - 1) * grid.dx, grid.dx, seed, wavelengths=lam)
-    if x.size != grid.n or not np.isclose(x[-1] + grid.dx, grid.length):
-        raise ValueError(f"profile synthesis is not periodic on the grid (N = {grid.n}); use a power-of-two N")
-    x = x - grid.length / 2  # the leading axle is at x = v t, t in [−T/2, T/2)
-    unev = np.stack([profile_spectrum(x, ri, grid.omega, v) for ri in r])
-    with fft_backend():  # pyFFTW behind scipy.fft when installed (tunnelvib[fftw])
-        forces = train_forces(grid, h_rails, train, unev, critical_speed=model.track.critical_speed,
-                              soil_s_speed=model.soil.s_speed, omega_max=wmax)
-        axles = np.asarray(train.axle_positions, float)
-        structural = passby(mg.passby_blocks(mg.structural_receivers), forces, axles, grid)
-        soil = {}
-        if mg.soil_receivers:
-            for c in soil_components:
-                soil[c] = passby(mg.passby_blocks(mg.soil_receivers, COMPONENTS.index(c)), forces, axles, grid)
-    return PassbyCase(grid, mg, unev, forces, structural, soil)
+    profile = ProfileSpec(seed, track_class, wavelengths)
+    greens = passby_greens(model, grid, receivers, f_max=f_max, tol=tol, cache_dir=cache_dir, progress=progress)
+    forces = passby_forces(greens, model, train, profile)
+    return passby_responses(greens, forces, train, x=x, soil_components=soil_components)

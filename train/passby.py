@@ -1,9 +1,11 @@
-"""Train pass-by at fixed receivers x = 0: time histories and spectra (seed 003 Eqs. 8-9, §5.2).
+"""Train pass-by at fixed receivers in the section x (default 0): time histories and spectra (seed 003 Eqs. 8-9).
 
-u(x = 0, t) = Σ_i (1/4π²) ∫∫ H̃_{l r_i}(k, ω̃) G_i(k, ω̃) e^{i(ω̃ + kv)t} dk dω̃,
+u(x, t) = Σ_i (1/4π²) ∫∫ H̃_{l r_i}(k, ω̃) G_i(k, ω̃) e^{−ikx} e^{i(ω̃ + kv)t} dk dω̃,
 G_i(k, ω̃) = Σ_n F_{r_i,n}(ω̃) e^{+ik x̃_n}
 
-(Eq. 8 with x̃ = −vt at x = 0; the velocity, Eq. 9, multiplies the integrand by i(ω̃ + kv)). Two equivalent
+(Eq. 8 with x̃ = x − vt; the velocity, Eq. 9, multiplies the integrand by i(ω̃ + kv)). The section's phase
+e^{−ikx} is the axle phase of axles at x̃_n − x: G_i e^{−ikx} = Σ_n F_{r_i,n} e^{+ik(x̃_n − x)}, so the section
+x of a translation-invariant (2.5D) model sees the train of the section 0 moved back by x. Two equivalent
 discretisations on a :class:`~train.moving_load.MovingFrameGrid` are implemented:
 
 * ``"ifft2"``: the seed's recipe, a 2D inverse FFT whose diagonal is the history at x = 0, with the wavenumber
@@ -42,12 +44,12 @@ METHODS = ("auto", "antidiagonal", "ifft2")
 
 @dataclass(frozen=True)
 class PassbyResult:
-    """Pass-by response at fixed receivers, x = 0.
+    """Pass-by response at fixed receivers in the section ``x``.
 
     Attributes
     ----------
     t : ndarray(float), shape (N,)
-        Time [s] (t = 0 when the axle at x̃ = 0 passes x = 0).
+        Time [s] (t = 0 when the axle at x̃ = 0 passes x = 0; it passes the section x at t = x/v).
     omega : ndarray(float), shape (N,)
         Fixed-frame angular frequency of the spectra [rad/s] (= ``grid.omega``).
     response : ndarray(float), shape (n_receivers, N)
@@ -64,6 +66,8 @@ class PassbyResult:
         the unpaired Nyquist row/column, or of any asymmetry of the inputs).
     method : str
         ``"antidiagonal"`` or ``"ifft2"``.
+    x : float
+        The receivers' section x [m] (fixed frame).
     """
 
     t: np.ndarray
@@ -75,6 +79,7 @@ class PassbyResult:
     aliased_fraction: np.ndarray
     imaginary_residual: np.ndarray
     method: str
+    x: float = 0.0
 
     @property
     def frequency(self) -> np.ndarray:
@@ -191,8 +196,9 @@ def _ifft2(block, k_start, g, grid, q_range):
     return grid.spectrum(u), grid.spectrum(v), alias
 
 
-def passby(h_tilde, forces, axle_positions, grid: MovingFrameGrid, *, method: str = "auto") -> PassbyResult:
-    """Pass-by response at x = 0 of every receiver, seed Eqs. 8-9.
+def passby(h_tilde, forces, axle_positions, grid: MovingFrameGrid, *, method: str = "auto",
+           x: float = 0.0) -> PassbyResult:
+    """Pass-by response in the section x (default 0) of every receiver, seed Eqs. 8-9.
 
     Parameters
     ----------
@@ -208,6 +214,9 @@ def passby(h_tilde, forces, axle_positions, grid: MovingFrameGrid, *, method: st
     grid : MovingFrameGrid
     method : {"auto", "antidiagonal", "ifft2"}
         "auto" = "antidiagonal" (faster, see ``benchmarks/bench_passby.py``).
+    x : float
+        Section of the receivers [m], finite: the integrand takes the phase e^{−ikx} (module docstring); the
+        Green's functions are those of the receivers' cross-section, the same for every x in a 2.5D model.
 
     Returns
     -------
@@ -225,8 +234,10 @@ def passby(h_tilde, forces, axle_positions, grid: MovingFrameGrid, *, method: st
     """
     chk.one_of("method", method, METHODS)
     method = "antidiagonal" if method == "auto" else method
-    f, x = _check_forces(forces, axle_positions, grid)
-    g = force_wavenumber_spectrum(f, x, grid)
+    section = chk.finite("x", x)
+    f, xa = _check_forces(forces, axle_positions, grid)
+    # the section's phase e^{−ikx} on the axle phases (x = 0: the axles as given, bit for bit)
+    g = force_wavenumber_spectrum(f, xa - section if section != 0.0 else xa, grid)
     step = _antidiagonal if method == "antidiagonal" else _ifft2
     live = np.flatnonzero(np.any(f != 0.0, axis=(0, 1)))
     q_range = (int(live[0]), int(live[-1]) + 1) if live.size else (0, 0)
@@ -264,7 +275,7 @@ def passby(h_tilde, forces, axle_positions, grid: MovingFrameGrid, *, method: st
         )
     return PassbyResult(
         t=grid.t, omega=grid.omega, response=u_c.real, velocity=v_c.real, response_spectrum=u_spec,
-        velocity_spectrum=v_spec, aliased_fraction=alias, imaginary_residual=imag, method=method,
+        velocity_spectrum=v_spec, aliased_fraction=alias, imaginary_residual=imag, method=method, x=section,
     )
 
 

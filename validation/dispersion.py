@@ -27,12 +27,12 @@ import numpy as np
 
 from pip_tunnel._floor_modes import decoupled_rails, floor_modes_2d
 from pip_tunnel.plots_dispersion import plot_dispersion_maps, velocity_level_db
-from pip_tunnel.presets import seed_case
+from pip_tunnel.presets import SEED_SOIL_RADIUS, seed_case
 
 #: seed 003 Fig. 15: hard soil, receivers at r_s = 12 m, lines of constant ω̃ for v = 25 m/s
 CASE = "H25"
 SPEED = 25.0
-RADIUS = 12.0
+RADIUS = SEED_SOIL_RADIUS
 THETAS = (0.0, 0.5 * math.pi, math.pi)
 F_TILDE = (0.0, 20.0, 40.0, 60.0, 80.0)
 #: default grid: 121 × 159 points (Δk = 0.05 rad/m, Δf = 0.5 Hz); f = 0 is skipped (k = ω = 0 is singular)

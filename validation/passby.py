@@ -18,23 +18,21 @@ import time
 import warnings
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from pip_tunnel.moving_frame import MovingFrameGrid  # noqa: E402
-from pip_tunnel.presets import seed_case, seed_case_speed  # noqa: E402
+from pip_tunnel.presets import QUICK_GRID, SEED_GRID, SEED_S10, seed_case, seed_case_speed  # noqa: E402
 from train import Train  # noqa: E402
 from train.case import run_passby  # noqa: E402
 from train.case_plots import passby_figures, passby_summary  # noqa: E402
 
-SOIL = ("soil", 12.0, np.pi / 2)
+SOIL = SEED_S10  # r = 12 m, θ = π/2
 
 
 def run_case(name: str, *, quick: bool, seed: int, out: Path):
     v = seed_case_speed(name)
-    grid = MovingFrameGrid(1024, 1 / 120, v) if quick else MovingFrameGrid.seed(v)
+    spec = QUICK_GRID if quick else SEED_GRID
+    grid = spec.grid(v)
     t0 = time.perf_counter()
 
     def progress(done, total, sec):
@@ -43,7 +41,7 @@ def run_case(name: str, *, quick: bool, seed: int, out: Path):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         case = run_passby(seed_case(name), grid, receivers=["rail1", SOIL], seed=seed,
-                          f_max=40.0 if quick else 80.0, soil_components=("u_r",),
+                          f_max=spec.f_max, soil_components=("u_r",),
                           cache_dir=out / "cache", progress=progress)
     print(file=sys.stderr)
     return case, time.perf_counter() - t0, sorted({str(w.message).split(";")[0] for w in caught})
@@ -66,7 +64,7 @@ def main(argv=None) -> int:
               f"structural |k| ≤ {case.greens.meta['k_max']:.3g} rad/m")
         for n in notes:
             print(f"  warning: {n}")
-    fmax = 40.0 if args.quick else 80.0
+    fmax = (QUICK_GRID if args.quick else SEED_GRID).f_max
     for name, fig in passby_figures(cases, train.axle_positions, soil=SOIL, f_max=fmax).items():
         fig.savefig(args.out / f"{name}.png", dpi=110)
     print("\n" + "\n".join(passby_summary(cases, train.axle_positions, soil=SOIL, f_max=fmax)))
