@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))  # this checkout's packages (for the seed scripts), not an installed copy
 SEEDS = {"000": "impact and particle absorbers", "001": "drive-train TVA and harvester", "002": "bolter miner"}
 
 
