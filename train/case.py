@@ -15,10 +15,7 @@ from pip_tunnel.moving_frame import MovingFrameGrid
 from .pipeline import FRA_MAX_WAVELENGTH, PassbyCase, ProfileSpec, passby_forces, passby_greens, passby_responses
 from .vehicle import Train
 
-__all__ = ["run_passby", "PassbyCase", "COMPONENTS", "FRA_MAX_WAVELENGTH"]
-
-#: soil receiver components, in the order of the Green's functions (= pip_tunnel.greens.SOIL_COMPONENTS)
-COMPONENTS = SOIL_COMPONENTS
+__all__ = ["run_passby", "PassbyCase", "FRA_MAX_WAVELENGTH"]
 
 
 def run_passby(model, grid: MovingFrameGrid, *, receivers=("rail1", "rail2"), train: Train | None = None,
@@ -50,7 +47,7 @@ def run_passby(model, grid: MovingFrameGrid, *, receivers=("rail1", "rail2"), tr
     tol : float
         Truncation tolerance of the Green's functions (:func:`pip_tunnel.moving_frame_greens`).
     soil_components : sequence of str
-        Which of :data:`COMPONENTS` to pass by at soil receivers.
+        Which of :data:`pip_tunnel.greens.SOIL_COMPONENTS` to pass by at soil receivers.
     cache_dir : path, optional
         Resumable cache of the Green's functions.
     progress : callable(done, total, seconds), optional
@@ -64,9 +61,9 @@ def run_passby(model, grid: MovingFrameGrid, *, receivers=("rail1", "rail2"), tr
     if not isinstance(grid, MovingFrameGrid):
         raise ValueError(f"grid must be a MovingFrameGrid, got {type(grid).__name__}")
     train = Train.preset("seed003") if train is None else train
-    seed = chk.integer("seed", seed, 0)
+    seed = chk.seed("seed", seed)
     for c in soil_components:
-        chk.one_of("soil_components", c, COMPONENTS)
+        chk.one_of("soil_components", c, SOIL_COMPONENTS)
     profile = ProfileSpec(seed, track_class, wavelengths)
     greens = passby_greens(model, grid, receivers, f_max=f_max, tol=tol, cache_dir=cache_dir, progress=progress)
     forces = passby_forces(greens, model, train, profile)

@@ -57,7 +57,7 @@ class ProfileSpec:
     wavelengths: tuple | None = None
 
     def __post_init__(self):
-        chk.set_fields(self, seed=chk.integer("ProfileSpec.seed", self.seed, 0),
+        chk.set_fields(self, seed=chk.seed("ProfileSpec.seed", self.seed),
                        track_class=chk.integer("ProfileSpec.track_class", self.track_class, 1, 6))
         if self.wavelengths is not None:
             lam = tuple(self.wavelengths)
