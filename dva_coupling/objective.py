@@ -20,15 +20,14 @@ from __future__ import annotations
 import math
 from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path  # noqa: F401 (annotation)
 
 import numpy as np
 
 from pip_tunnel import checks as chk
 from pip_tunnel.lattice import SOIL_PARITY
 from pip_tunnel.moving_frame import MovingFrameGrid
-from pathlib import Path  # noqa: F401 (annotation)
-
-from pip_tunnel.presets import SEED_CASES, seed_case, seed_case_speed
+from pip_tunnel.presets import SEED_CASES, SEED_FLOOR_POINTS, seed_case, seed_case_speed
 from train.bands import third_octave_bands
 
 from ._kernels import _energy_expected_kernel, _energy_realisation_kernel
@@ -39,8 +38,7 @@ from .floor_host import precompute_floor_host
 
 __all__ = ["EnergyObjective", "SEED_FLOOR_POINTS", "QUICK", "save_objective", "load_objective"]
 
-#: the seed's 20 candidate floor positions y_i = −4.95 + 0.5 i [m] (seed 003 §5.2)
-SEED_FLOOR_POINTS = tuple(-4.95 + 0.5 * i for i in range(20))
+# the seed's 20 candidate floor positions y_i = −4.95 + 0.5 i [m] (seed 003 §5.2): pip_tunnel.presets
 #: the coarse case for tests and smoke runs: grid, band, floor positions, strip receivers
 QUICK = {"n": 512, "dt": 1.0 / 80.0, "f_max": 35.0, "floor_points": SEED_FLOOR_POINTS[::2], "n_strip": 11}
 #: readings of the seed's coupling equations (docs/theory.md §10 items 3 and 11): ours, and three ways of
@@ -441,9 +439,9 @@ def load_objective(path, *, mmap: bool = True, verify: bool = False) -> EnergyOb
     from types import SimpleNamespace
 
     from pip_tunnel.lattice import LatticeSpec
+    from pip_tunnel.storage import StorageError, load_arrays
 
     from .floor_host import FloorHostCase
-    from pip_tunnel.storage import StorageError, load_arrays
 
     a, h = load_arrays(path, mmap=mmap, verify=verify)
     grid = MovingFrameGrid(*h["grid"])

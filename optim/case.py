@@ -28,7 +28,7 @@ import scipy.fft
 from pip_tunnel import checks as chk
 from pip_tunnel.double_deck import DoubleDeckTunnel
 from pip_tunnel.moving_frame import MovingFrameGrid
-from pip_tunnel.presets import SEED_CASES, seed_case, seed_case_speed
+from pip_tunnel.presets import SEED_CASES, SEED_FLOOR_POINTS, seed_case, seed_case_speed
 from train import Train
 
 from .jobtools import check_nonnegative_int
@@ -41,7 +41,7 @@ __all__ = ["Case", "StripSpec", "DesignSpace", "GASettings", "CaseError", "PRESE
 #: names of the preset cases (seed 003 §5.4); H25 is the default of the main job
 PRESETS = tuple(SEED_CASES)
 #: the seed's 20 candidate absorber positions on the floor, y_i = −4.95 + 0.5 i, i = 0..19 [m] (seed 003 §5.2)
-SEED_POSITIONS = tuple(round(-4.95 + 0.5 * i, 2) for i in range(20))
+SEED_POSITIONS = SEED_FLOOR_POINTS  # the seed's 20 candidate positions (pip_tunnel.presets)
 #: largest moving-frame grid accepted (a 2048² grid already takes ~4 GB of Green's functions, docs/design.md §5)
 GRID_N_MAX = 16384
 

@@ -20,9 +20,14 @@ JOB_ARGS = {"pip": (["pip", "--quick"], "pip_point_load.npz"),
             "passby": (["passby", "--quick"], "passby_H25.npz")}
 
 
+def _default_sigint() -> None:
+    # a child of a background job inherits SIGINT ignored; the test needs the default (KeyboardInterrupt)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(args, out: Path) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "optim.cli", *args, "--out", str(out)], cwd=ROOT, env=ENV,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint)
 
 
 def _run_to_end(args, out: Path) -> float:
