@@ -119,6 +119,9 @@ class EnergyObjective:
             ws = c.weight[:, :, J - Js: J + Js + 1]          # (n_exc, M, n_ps)
             e = np.einsum("mt,etcmp,etcmp->emp", self._c, s[:, :, :3], np.conj(s[:, :, 3:]))
             self._c0 = np.real(np.sum(ws * e, axis=(0, 2)))
+            # the strip field per bin with frequency and bin leading, for the geometry products
+            n_exc, n_t, _, M, n_ps = s.shape
+            self._strip_T = np.ascontiguousarray(np.moveaxis(s.reshape(n_exc, n_t * 6, M, n_ps), 1, -1))
         self._pool = None
 
     # ---- construction --------------------------------------------------------------------------------
@@ -232,7 +235,8 @@ class EnergyObjective:
             J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
             kk = c.k[J - Js: J + Js + 1]
             X = np.zeros((M, n_a, n_a), complex)
-            sW = np.einsum("etcmp,mtcb->empb", np.conj(c.strip_resp), WA.astype(np.complex64))  # (n_exc, M, n_ps, n_a)
+            # (n_exc, M, n_ps, 6 n_θ) @ (M, 6 n_θ, n_a): one batched matrix product per (excitation, frequency)
+            sW = np.conj(self._strip_T) @ WA.reshape(M, -1, n_a).astype(np.complex64)[None]   # (n_exc, M, n_ps, n_a)
             for a in range(n_a):
                 za = c.floor_resp[:, iy[a], :, J - Js: J + Js + 1] * np.exp(-1j * kk * xd[a]).astype(np.complex64)
                 X[:, a, :] = np.einsum("emp,emp,empb->mb", c.weight[:, :, J - Js: J + Js + 1], za, sW)
@@ -462,5 +466,9 @@ def load_objective(path, *, mmap: bool = True, verify: bool = False) -> EnergyOb
     obj.case, obj._c, obj._c0 = case, np.asarray(a["c"]), np.asarray(a["c0"])
     obj._s0 = np.asarray(a["s0"]) if "s0" in a else None
     obj._geo, obj._zcache, obj._czz, obj._pool = OrderedDict(), {}, {}, None
+    if obj.excitation == "expected":
+        s = case.strip_resp
+        n_exc, n_t, _, M, n_ps = s.shape
+        obj._strip_T = np.ascontiguousarray(np.moveaxis(np.asarray(s).reshape(n_exc, n_t * 6, M, n_ps), 1, -1))
     obj._init_args = {}
     return obj

@@ -75,10 +75,11 @@ def prepare_out_dir(path) -> Path:
 
 
 def check_nonnegative_int(name: str, value) -> int:
-    """An integer ≥ 0 (bool rejected); ``ValueError`` 'NAME must be a non-negative integer, got VALUE'."""
-    if isinstance(value, bool) or not hasattr(value, "__index__") or int(value) < 0:
-        raise ValueError(f"{name} must be a non-negative integer (0, 1, 2, ...), got {value!r}")
-    return int(value)
+    """An integer ≥ 0 (bool rejected); ``ValueError`` 'NAME must be a non-negative integer, got VALUE'
+    (the package's one seed check, :func:`pip_tunnel.checks.seed`)."""
+    from pip_tunnel.checks import seed
+
+    return seed(name, value)
 
 
 def nonnegative_int(text: str) -> int:

@@ -37,8 +37,8 @@ def _recording_save_figure(module, store: dict):
 
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
-    """One ``tunnelvib run --quick`` in-process (the README's command, an alias of ``pip``), then a rerun
-    (cache) and a ``--fresh`` rerun; the figures of the first run are kept (name -> Figure)."""
+    """One ``tunnelvib pip --quick`` in-process (the PiP point-load job), then a rerun (cache) and a ``--fresh``
+    rerun; the figures of the first run are kept (name -> Figure)."""
     import optim.jobs
 
     out = tmp_path_factory.mktemp("tv") / "out"
@@ -48,7 +48,7 @@ def quick_run(tmp_path_factory):
         with cap, pytest.MonkeyPatch.context() as mp:
             if n == 0:
                 mp.setattr(optim.jobs, "save_figure", _recording_save_figure(optim.jobs, figures))
-            code = main(["run", "--quick", "--out", str(out), *extra])
+            code = main(["pip", "--quick", "--out", str(out), *extra])
         assert code == 0
         texts.append(cap)
     texts[0].figures = figures
@@ -272,7 +272,7 @@ def test_info_states_the_stored_traction_and_the_energy_sign(capsys):
     assert "docs/theory.md §7.1" in out
 
 
-@pytest.mark.parametrize("argv", [["run", "--soil", "mud"], ["frobnicate"], [], ["run", "--bogus"],
+@pytest.mark.parametrize("argv", [["pip", "--soil", "mud"], ["frobnicate"], [], ["run", "--bogus"],
                                   ["info", "extra"]])
 def test_bad_arguments_exit_2_with_message(argv, capsys):
     with pytest.raises(SystemExit) as e:

@@ -64,15 +64,15 @@ def test_a_registered_job_becomes_a_command(fake_job, tmp_path, capsys):
 
 def test_a_new_job_takes_over_an_alias():
     """Registering a job under a name that is an alias drops the alias (how `run` took over from `pip`)."""
-    registry.alias("fake_alias", "pip")
+    registry.alias("fake-alias", "pip")
     try:
-        register(Job("fake_alias", _Cfg, _fake_run, help="new job"))
-        assert "fake_alias" not in ALIASES and get_job("fake_alias").help == "new job"
+        register(Job("fake-alias", _Cfg, _fake_run, help="new job"))
+        assert "fake-alias" not in ALIASES and get_job("fake-alias").help == "new job"
         sub = next(a for a in build_parser()._actions if a.dest == "command")
-        assert sub.choices["fake_alias"] is not sub.choices["pip"]
+        assert sub.choices["fake-alias"] is not sub.choices["pip"]
     finally:
-        JOBS.pop("fake_alias", None)
-        ALIASES.pop("fake_alias", None)
+        JOBS.pop("fake-alias", None)
+        ALIASES.pop("fake-alias", None)
 
 
 def test_lazy_references_are_imported_on_use_only():
@@ -201,7 +201,7 @@ def test_seed_must_be_a_non_negative_integer(capsys):
     assert "non-negative integer" in err and "None" not in err
     from optim.passby_job import PassbyConfig
 
-    with pytest.raises(ValueError, match=r"PassbyConfig.seed must be a non-negative integer .*got -1") as ei:
+    with pytest.raises(ValueError, match=r"PassbyConfig.seed must be a non-negative integer, got -1") as ei:
         PassbyConfig.seed_case("H25", quick=True, seed=-1)
     assert "None" not in str(ei.value)
 
