@@ -8,48 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from pip_tunnel.config import njit
-
-
-@njit
-def _lu_solve(a, b):
-    """Solve a x = b in place (a (n, n) destroyed, b (n, m) overwritten); 0 on success, 1 if singular."""
-    n = a.shape[0]
-    m = b.shape[1]
-    for col in range(n):
-        piv = col
-        big = abs(a[col, col])
-        for r in range(col + 1, n):
-            v = abs(a[r, col])
-            if v > big:
-                big = v
-                piv = r
-        if big == 0.0:
-            return 1
-        if piv != col:
-            for c in range(n):
-                t = a[col, c]
-                a[col, c] = a[piv, c]
-                a[piv, c] = t
-            for c in range(m):
-                t = b[col, c]
-                b[col, c] = b[piv, c]
-                b[piv, c] = t
-        inv = 1.0 / a[col, col]
-        for r in range(col + 1, n):
-            f = a[r, col] * inv
-            if f != 0.0:
-                for c in range(col + 1, n):
-                    a[r, c] -= f * a[col, c]
-                for c in range(m):
-                    b[r, c] -= f * b[col, c]
-    for col in range(n - 1, -1, -1):
-        inv = 1.0 / a[col, col]
-        for c in range(m):
-            s = b[col, c]
-            for k in range(col + 1, n):
-                s -= a[col, k] * b[k, c]
-            b[col, c] = s * inv
-    return 0
+from pip_tunnel.linalg import solve_inplace as _lu_solve
 
 
 @njit

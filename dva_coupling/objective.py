@@ -155,23 +155,20 @@ class EnergyObjective:
         return self.case.floor_points
 
     # ---- geometry caches -----------------------------------------------------------------------------
-    def _sep_index(self, d):
-        sp = self.case.lattice.spec
-        step = sp.separations[1] - sp.separations[0]
-        i = np.rint(np.abs(d) / step).astype(int)
-        if np.any(np.abs(np.abs(d) - i * step) > 1e-6) or np.any(i >= len(sp.separations)):
-            raise ValueError(f"absorber separations must be multiples of {step} m up to {sp.separations[-1]} m "
-                             "(the precomputed kernel grid); rebuild with a finer or longer grid")
+    def _grid_index(self, values, grid, what):
+        """Indices of |values| on the uniform kernel grid ``grid`` (ValueError if off it)."""
+        step = grid[1] - grid[0]
+        i = np.rint(np.abs(values) / step).astype(int)
+        if np.any(np.abs(np.abs(values) - i * step) > 1e-6) or np.any(i >= len(grid)):
+            raise ValueError(f"absorber {what} must be multiples of {step} m up to {grid[-1]} m (the precomputed "
+                             "kernel grid); rebuild the objective with a finer or longer grid")
         return i
 
+    def _sep_index(self, d):
+        return self._grid_index(d, self.case.lattice.spec.separations, "separations")
+
     def _off_index(self, x):
-        sp = self.case.lattice.spec
-        step = sp.offsets[1] - sp.offsets[0]
-        i = np.rint(np.abs(x) / step).astype(int)
-        if np.any(np.abs(np.abs(x) - i * step) > 1e-6) or np.any(i >= len(sp.offsets)):
-            raise ValueError(f"absorber positions x must be multiples of {step} m within ±{sp.offsets[-1]} m of the "
-                             "receiver section (the precomputed kernel grid)")
-        return i
+        return self._grid_index(x, self.case.lattice.spec.offsets, "positions x (offsets from the receiver section)")
 
     def _z0(self, iy, x):
         """Host displacement without absorbers at (x, floor point iy) per excitation: (n_exc, M) [m s]."""

@@ -214,7 +214,7 @@ def _cached_chunks(store: Store, key: str, n_chunks: int, compute: Callable[[int
 
 def _point_load_chunk(cfg: PointLoadConfig, model, freqs: np.ndarray) -> dict:
     """All results of the point-load job for one chunk of frequencies (library calls only)."""
-    from pip_tunnel._point_load import point_load_frequency
+    from pip_tunnel import point_load_frequency
     from pip_tunnel.pip import N_MODES_MAX
 
     omega = 2.0 * np.pi * freqs

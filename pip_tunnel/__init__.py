@@ -21,6 +21,7 @@ from .materials import Soil, Tunnel
 from .moving_frame import MovingFrameGrid
 from .moving_greens import MovingFrameGreens, moving_frame_greens
 from .pip import N_MODES_MAX, N_MODES_SHELL, PipTunnel
+from ._point_load import point_load_frequency
 from .shell import shell_stiffness
 from .track import Fastener, Rail, Track, kelvin_receptance
 
@@ -28,7 +29,7 @@ __all__ = [
     "presets", "Soil", "Tunnel", "Floor", "Rail", "Fastener", "Track", "kelvin_receptance",
     "fullspace_greens", "fullspace_cylindrical",
     "cavity_compliance", "cavity_stiffness", "cavity_field", "solid_cylinder_stiffness", "solid_cylinder_field",
-    "shell_stiffness", "PipTunnel", "N_MODES_MAX", "N_MODES_SHELL",
+    "shell_stiffness", "PipTunnel", "N_MODES_MAX", "N_MODES_SHELL", "point_load_frequency",
     "floor_strip", "junction_angles", "junction_compliance", "DoubleDeckTunnel", "GreensResult",
     "MovingFrameGrid", "MovingFrameGreens", "moving_frame_greens",
     "cylinder_power", "cylinder_energy_density", "cylinder_energy",

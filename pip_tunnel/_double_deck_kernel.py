@@ -16,7 +16,7 @@ import numba
 
 from ._floor_kernel import _floor_point
 from .junction import _junction_point, _obs_parts
-from ._linalg import matmul, solve_inplace
+from .linalg import matmul, solve_inplace
 from .config import NJIT
 
 

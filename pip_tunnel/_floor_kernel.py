@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._linalg import matmul, solve_inplace
+from .linalg import matmul, solve_inplace
 from .config import FLOOR_DEGENERACY as DEGENERACY
 from .config import njit
 

@@ -1,4 +1,4 @@
-"""Small dense complex linear algebra for kernels (numba cannot call LAPACK without the GIL cost per call).
+"""Small dense complex linear algebra for kernels of every stage (numba cannot call LAPACK without the GIL cost per call).
 
 Sizes here are ≤ ~12, where a straight Gaussian elimination with partial pivoting beats a LAPACK call
 from inside a loop by an order of magnitude.
