@@ -17,7 +17,8 @@ from pip_tunnel.store import Store
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
 JOB_ARGS = {"pip": (["pip", "--quick"], "pip_point_load.npz"),
-            "passby": (["passby", "--quick"], "passby_H25.npz")}
+            "passby": (["passby", "--quick"], "passby_H25.npz"),
+            "run": (["run", "--quick"], "results.npz")}
 
 
 def _default_sigint() -> None:
@@ -96,15 +97,16 @@ def _kill_trials(job: str, seeds, tmp_path: Path, kills_per_trial: int = 1) -> N
 
 
 @pytest.mark.filterwarnings("ignore::UserWarning")
-@pytest.mark.parametrize("job, seeds", [("pip", (0, 1)), ("passby", (2,))])
+@pytest.mark.parametrize("job, seeds", [("pip", (0, 1)), ("passby", (2,)), ("run", (3,))])
 def test_kill_9_then_rerun_equals_uninterrupted(job, seeds, tmp_path):
-    """kill -9 at a random moment of ``tunnelvib pip --quick`` / ``passby --quick``: the rerun completes and its
-    arrays equal those of an uninterrupted run exactly (atomic chunk files, verified on load)."""
+    """kill -9 at a random moment of ``tunnelvib pip --quick`` / ``passby --quick`` / ``run --quick`` (the main
+    job: Green's functions, GA, final pass-by): the rerun completes and its arrays, the GA's design and history
+    included, equal those of an uninterrupted run exactly (atomic cache files and GA checkpoints)."""
     _kill_trials(job, seeds, tmp_path)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("job, seeds", [("pip", range(3, 9)), ("passby", range(3, 6))])
+@pytest.mark.parametrize("job, seeds", [("pip", range(3, 9)), ("passby", range(3, 6)), ("run", range(4, 7))])
 def test_kill_9_repeatedly_then_rerun_equals_uninterrupted(job, seeds, tmp_path):
     """Heavier variant: three kills in a row per seed before the rerun."""
     _kill_trials(job, seeds, tmp_path, kills_per_trial=3)
