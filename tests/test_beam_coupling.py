@@ -69,3 +69,58 @@ def test_beam_passby_difference_shrinks_under_refinement():
                         _rel(bp.mass, run["t"], run["mass"], grid.t)))
     assert errs[0] > errs[1] > errs[2]
     assert errs[2] < 2e-4
+
+
+def _harmonic_coupled(rail, fastener, xd, absorbers, omega, x):
+    """Stationary harmonic unit load at x = 0 on the beam with point absorbers (k* per absorber): host
+    displacement at the absorbers, their forces, and w(x) (all per unit load amplitude)."""
+    from dva_coupling import couple
+
+    z0 = beam_kernel(rail, fastener, xd, np.array([omega]))                     # (1, n_a)
+    h = beam_kernel(rail, fastener, (xd[:, None] - xd[None, :]).ravel(), np.array([omega])).reshape(1, xd.size, xd.size)
+    ks = np.array([absorbers])
+    z = couple(h, ks, z0)[0]
+    f = ks[0] * z
+    w = beam_kernel(rail, fastener, x, np.array([omega]))[0] + (
+        beam_kernel(rail, fastener, (x[:, None] - xd[None, :]).ravel(), np.array([omega])).reshape(x.size, xd.size) @ f)
+    return z, f, w
+
+
+@pytest.mark.validation
+def test_power_balance_with_absorbers():
+    """Harmonic load at x = 0 (30 Hz, below the rail's cut-on): the power put in by the load, ½ Re(F̄ iΩ w(0)),
+    equals the power dissipated in the foundation dashpots, ½ c_f Ω² ∫|w|² dx, plus that in the absorbers'
+    dashpots, ½ Σ c_d Ω² |Z^c − Z|²: a check of the sign of k* and of the coupling, independent of the time
+    domain. Quadrature: 0.01 m steps over ±60 m (the field decays like e^{−|x|/1.6 m} there)."""
+    from dva_coupling import Absorber
+
+    om = 2 * math.pi * 30.0
+    ab = [Absorber.from_ratio(50.0, 30.0, 0.05), Absorber.from_ratio(80.0, 27.0, 0.1), Absorber.from_ratio(30.0, 33.0, 0.02)]
+    xd = np.array([-1.3, 0.7, 2.2])
+    ks = [a.dynamic_stiffness(np.array([om]))[0] for a in ab]
+    x = np.arange(-60.0, 60.0 + 1e-9, 0.01)
+    z, f, w = _harmonic_coupled(SEED_RAIL, SEED_FASTENER, xd, ks, om, x)
+    p_in = 0.5 * np.real(1j * om * w[np.argmin(np.abs(x))])
+    w_int = np.sum(np.abs(w) ** 2) * 0.01
+    p_found = 0.5 * SEED_FASTENER.damping * om**2 * w_int
+    t = np.array([a.mass_transmissibility(np.array([om]))[0] for a in ab])
+    p_abs = 0.5 * om**2 * np.sum(np.array([a.damping for a in ab]) * np.abs(t * z - z) ** 2)
+    assert p_abs > 0.05 * p_in
+    assert p_in == pytest.approx(p_found + p_abs, rel=1e-6)
+
+
+def test_stiff_absorber_is_an_added_mass():
+    """An absorber much stiffer than the band (f_d = 3 kHz) acts as its mass fixed to the host: the coupled
+    response equals the one with k* = m ω² (a point mass) to O((ω/ω_d)²) = 1e-4."""
+    from dva_coupling import Absorber
+
+    om = 2 * math.pi * 30.0
+    xd = np.array([0.4, 1.9])
+    x = np.linspace(-5, 5, 11)
+    stiff = [Absorber(200.0, 3000.0, 10.0).dynamic_stiffness(np.array([om]))[0]] * 2
+    mass = [200.0 * om**2] * 2
+    _, _, w1 = _harmonic_coupled(SEED_RAIL, SEED_FASTENER, xd, stiff, om, x)
+    _, _, w2 = _harmonic_coupled(SEED_RAIL, SEED_FASTENER, xd, mass, om, x)
+    _, _, w0 = _harmonic_coupled(SEED_RAIL, SEED_FASTENER, xd, [0.0, 0.0], om, x)
+    assert np.max(np.abs(w1 - w2)) / np.max(np.abs(w2)) < 2e-4
+    assert np.max(np.abs(w2 - w0)) / np.max(np.abs(w0)) > 0.05  # the added mass matters
