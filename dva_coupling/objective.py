@@ -30,7 +30,7 @@ from pip_tunnel.moving_frame import MovingFrameGrid
 from pip_tunnel.presets import SEED_CASES, SEED_FLOOR_POINTS, seed_case, seed_case_speed
 from train.bands import third_octave_bands
 
-from ._kernels import _energy_expected_kernel, _energy_realisation_kernel
+from ._kernels import _energy_realisation_kernel
 from .absorber import as_layout, layout_arrays
 from .coupling import couple, dynamic_stiffness
 from .energy import EnergyResult, Strip, band_energies, insertion_loss
@@ -259,7 +259,7 @@ class EnergyObjective:
         if self.excitation == "realisation":
             _energy_realisation_kernel(g["H"], ksolve, ks, g["z0"], self._c0, g["b"], g["P"], out, status)
         else:
-            _energy_expected_kernel(g["H"], ksolve, ks, self._c0, g["X"], g["P"], g["czz"], out, status)
+            out, status = _energy_expected(g["H"], ksolve, ks, self._c0, g["X"], g["P"], g["czz"])
         if np.any(status):
             raise ValueError("EnergyObjective: the host-absorber system is singular at "
                              f"f = {self.frequency[np.flatnonzero(status)[0]]:.4g} Hz (undamped absorber at an undamped "
@@ -394,6 +394,25 @@ class EnergyObjective:
             tr = hist(s[:, :, 3:])
             out.append(-c.strip.radius * c.strip.length * np.einsum("ntc,ntc,t->n", v, tr, c.strip.weights))
         return g.t, out[0], out[1]
+
+
+def _energy_expected(h, ksolve, kstar, c0, xm, p, czz):
+    """Expected energy per frequency with absorbers: c0 + 2 Re tr(D X) + Re tr(Dᴴ P D C_zz),
+    D = diag(k*) (I − H diag(k_solve))⁻¹ (module docstring). Batched LAPACK/BLAS over the frequencies: for
+    15 × 15 systems it is 4× faster than a scalar numba loop (benchmarks/bench_objective.py), so this hot path is
+    NumPy; tests/naive_coupling.py::energy_expected is its plain per-frequency twin."""
+    n_a = kstar.shape[1]
+    a = np.eye(n_a)[None] - h * ksolve[:, None, :]
+    status = np.zeros(kstar.shape[0], np.int64)
+    try:
+        d = kstar[:, :, None] * np.linalg.solve(a, np.broadcast_to(np.eye(n_a), a.shape))
+    except np.linalg.LinAlgError:
+        bad = [i for i in range(a.shape[0]) if np.linalg.matrix_rank(a[i]) < n_a]
+        status[bad] = 1
+        return np.full(kstar.shape[0], np.nan), status
+    cross = np.einsum("mij,mji->m", d, xm).real
+    quad = np.einsum("mij,mji->m", np.conj(np.swapaxes(d, 1, 2)) @ (p @ d), czz).real
+    return c0 + 2.0 * cross + quad, status
 
 
 def _weights_blocks_m(c, A):

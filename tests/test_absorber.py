@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from dva_coupling import Absorber, AbsorberRow
-from dva_coupling._kernels import _coupled_kernel, _energy_expected_kernel, _energy_realisation_kernel
+from dva_coupling._kernels import _coupled_kernel, _energy_realisation_kernel
+from dva_coupling.objective import _energy_expected
 from dva_coupling.absorber import as_layout, layout_arrays
 from dva_coupling.coupling import couple
 
@@ -89,8 +90,8 @@ def test_kernels_match_numpy_twins():
     xm = rng.normal(size=(n_w, n_a, n_a)) + 1j * rng.normal(size=(n_w, n_a, n_a))
     czz = rng.normal(size=(n_w, n_a, n_a)) + 1j * rng.normal(size=(n_w, n_a, n_a))
     czz = czz @ np.conj(np.swapaxes(czz, 1, 2))
-    _energy_expected_kernel(h, ks, ks, c0, xm, p, czz, out, st)
-    assert np.allclose(out, naive.energy_expected(h, ks, c0, xm, p, czz), rtol=1e-11)
+    out_e, st_e = _energy_expected(h, ks, ks, c0, xm, p, czz)
+    assert np.all(st_e == 0) and np.allclose(out_e, naive.energy_expected(h, ks, c0, xm, p, czz), rtol=1e-11)
     z = np.zeros((n_w, n_a, 1), complex)
     _coupled_kernel(h, ks, z0[:, :, None], z, st)
     assert np.all(st == 0)
