@@ -1,0 +1,197 @@
+"""Benchmark of the energy objective (dva_coupling.objective): one evaluation, a population, the precomputation.
+
+Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_objective.py [--cases H25 ...] [--quick] [--repeat 20]``.
+
+Per case, in a child process of its own (so that the peak memory is that case's):
+
+* the precomputation (Green's functions on the lattice, forces, anti-diagonal responses) of
+  ``EnergyObjective.seed_case(CASE, seed=1)``: wall time and peak resident memory (``ru_maxrss``); budget ≤ 90 s
+  and ≤ 6 GB per case (docs/design.md §5), on a free machine;
+* one evaluation E′ of the seed's Table 7 row (15 absorbers) with the geometry cached (a changed f_d, c_d: the
+  GA's common case), and with a new geometry (the per-geometry tables built first); budget ≤ 2 ms on one core;
+  the arithmetic floor is ≈ M × (one 15 × 15 complex LU solve + the strip quadratic form) ≈ 1 ms for the
+  seed's M ≈ 680 fixed-frame frequencies; the printout gives the floor measured by a batched LAPACK solve of the
+  same M systems and the ratio;
+* a population of 50 layouts (``insertion_loss_many``, 2 threads and 1); budget ≤ 50 ms on 2 cores;
+* both excitations ("realisation": the seed's, "expected");
+* the ratio against plain NumPy twins of the per-frequency evaluation (``tests/naive_coupling.py``: a Python
+  loop over the frequencies, as obviously correct code would be written), fed arrays of the same shapes.
+
+Noisy on a shared machine: the best of ``--repeat`` runs is reported, with the load average.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+BUDGET = {"eval_ms": 2.0, "population_ms": 50.0, "precompute_s": 90.0, "memory_GB": 6.0}
+SEED_ROWS = {"H20": (3.55, 7.5, 31.52, 14.09e3), "H25": (-2.45, 4.5, 28.83, 27.07e3),
+             "S20": (1.05, 7.0, 31.17, 20.65e3), "S25": (-3.45, 6.0, 31.6, 27.76e3)}
+
+
+def best(f, repeat):
+    t = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        t.append(time.perf_counter() - t0)
+    return min(t)
+
+
+def twins(M: int, n_a: int, repeat: int) -> dict:
+    """Times [s] of the plain-NumPy twins and of a batched LAPACK solve on arrays of the objective's shapes."""
+    from tests.naive_coupling import energy_expected, energy_realisation
+
+    rng = np.random.default_rng(0)
+    c = lambda *s: rng.standard_normal(s) + 1j * rng.standard_normal(s)  # noqa: E731
+    h, ks, z0, b, p, x, czz = c(M, n_a, n_a), c(M, n_a), c(M, n_a), c(M, n_a), c(M, n_a, n_a), c(M, n_a, n_a), \
+        c(M, n_a, n_a)
+    h *= 0.01
+    c0 = rng.random(M)
+    eye = np.eye(n_a)
+
+    def batched():                                       # the arithmetic floor: M LU solves + the quadratic form
+        f = ks * np.linalg.solve(eye - h * ks[:, None, :], z0[..., None])[..., 0]
+        return c0 + 2 * np.real(np.sum(np.conj(b) * f, 1)) + np.real(np.einsum("ma,mab,mb->m", np.conj(f), p, f))
+
+    def batched_expected():                              # floor of the expected form: D, tr(D X), tr(Dᴴ P D C_zz)
+        d = ks[:, :, None] * np.linalg.inv(eye - h * ks[:, None, :])
+        pd = p @ d
+        q = np.conj(np.swapaxes(d, 1, 2)) @ pd @ czz
+        return c0 + 2 * np.real(np.einsum("mab,mba->m", d, x)) + np.real(np.trace(q, axis1=1, axis2=2))
+
+    return {"twin_realisation_s": best(lambda: energy_realisation(h, ks, z0, c0, b, p), max(2, repeat // 5)),
+            "twin_expected_s": best(lambda: energy_expected(h, ks, c0, x, p, czz), max(2, repeat // 5)),
+            "batched_numpy_s": best(batched, repeat), "batched_numpy_expected_s": best(batched_expected, repeat)}
+
+
+def layouts(name: str, obj, n: int, rng):
+    """``n`` layouts on the seed row's geometry with random f_d, c_d (cached geometry), and ``n`` with random
+    positions and spacings (new geometries)."""
+    from dva_coupling import Absorber, AbsorberRow
+
+    y, l, f, c = SEED_ROWS[name]
+    fp = np.asarray(obj.floor_points)
+    y = float(fp[np.argmin(np.abs(fp - y))])
+    same = [AbsorberRow(Absorber(800.0, rng.uniform(20, 35), rng.uniform(5e3, 5e5)), y, l, 15) for _ in range(n)]
+    new = [AbsorberRow(Absorber(800.0, rng.uniform(20, 35), rng.uniform(5e3, 5e5)), float(rng.choice(fp)),
+                       float(rng.choice(np.arange(1.0, 8.01, 0.5))), 15) for _ in range(n)]
+    return AbsorberRow(Absorber(800.0, f, c), y, l, 15), same, new
+
+
+def timings(name: str, obj_r, obj_e, repeat: int = 20) -> dict:
+    """Evaluation timings on the realisation and expected objectives of case ``name`` (any grid)."""
+    out = {}
+    rng = np.random.default_rng(1)
+    for exc, obj in (("realisation", obj_r), ("expected", obj_e)):
+        row, same, new = layouts(name, obj, 50, rng)
+        M = obj.frequency.size
+        t0 = time.perf_counter()
+        obj.energy(row)
+        first = time.perf_counter() - t0                  # includes the geometry tables (and the numba load)
+        t_geo = []
+        for lay in new[:5]:                               # new geometries: tables + evaluation
+            t0 = time.perf_counter()
+            obj.energy(lay)
+            t_geo.append(time.perf_counter() - t0)
+        k = iter(range(10 ** 9))
+        t_eval = best(lambda: obj.energy(same[next(k) % len(same)]), repeat)
+        obj.insertion_loss_many(same[:4], threads=2)     # start the thread pool
+        t_pop2 = best(lambda: obj.insertion_loss_many(same, threads=2), max(3, repeat // 4))
+        t_pop1 = best(lambda: obj.insertion_loss_many(same, threads=1), max(3, repeat // 4))
+        out[exc] = {"M": M, "first_eval_s": first, "new_geometry_eval_s_median": float(np.median(t_geo)),
+                    "eval_s": t_eval, "population50_2threads_s": t_pop2, "population50_1thread_s": t_pop1,
+                    **twins(M, 15, repeat)}
+    return out
+
+
+def child(name: str, quick: bool, repeat: int) -> dict:
+    import resource
+    import warnings
+
+    from dva_coupling.objective import EnergyObjective
+
+    warnings.simplefilter("ignore")
+    out = {"case": name, "quick": quick}
+    t0 = time.perf_counter()
+    obj_r = EnergyObjective.seed_case(name, seed=1, quick=quick, excitation="realisation")
+    out["precompute_s"] = time.perf_counter() - t0
+    out["precompute_meta"] = {k: v for k, v in obj_r.case.meta.items() if isinstance(v, (int, float))}
+    out["peak_rss_after_precompute_GB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6
+    t0 = time.perf_counter()
+    obj_e = obj_r.with_excitation("expected")
+    out["other_excitation_s"] = time.perf_counter() - t0
+    out.update(timings(name, obj_r, obj_e, repeat))
+    out["peak_rss_GB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6
+    out["load_1min"] = os.getloadavg()[0]
+    return out
+
+
+def report(r: dict) -> list[str]:
+    L = [f"== {r['case']}{' (quick)' if r['quick'] else ''}: precomputation {r['precompute_s']:.1f} s "
+         f"(budget {BUDGET['precompute_s']:.0f} s: ratio {r['precompute_s'] / BUDGET['precompute_s']:.2f}), peak "
+         f"memory {r['peak_rss_GB']:.2f} GB (budget {BUDGET['memory_GB']:.0f} GB: ratio "
+         f"{r['peak_rss_GB'] / BUDGET['memory_GB']:.2f}); the other excitation from the same Green's functions "
+         f"{r['other_excitation_s']:.1f} s; load {r['load_1min']:.1f}"]
+    for exc in ("realisation", "expected"):
+        e = r[exc]
+        L.append(f"   {exc}: M = {e['M']} frequencies, 15 absorbers")
+        fl = e["batched_numpy_s"] if exc == "realisation" else e.get("batched_numpy_expected_s", float("nan"))
+        what = ("batched LAPACK solve of the same M systems + quadratic form" if exc == "realisation" else
+                "batched inverse D of the M systems + tr(D X) + tr(D^H P D C_zz)")
+        L.append(f"     one evaluation (geometry cached) {1e3 * e['eval_s']:.2f} ms (budget {BUDGET['eval_ms']:.0f} ms: "
+                 f"ratio {1e3 * e['eval_s'] / BUDGET['eval_ms']:.2f}); arithmetic floor ({what}) "
+                 f"{1e3 * fl:.2f} ms: {e['eval_s'] / fl:.2f} x the floor")
+        L.append(f"     new geometry (tables + evaluation, median of 5) {1e3 * e['new_geometry_eval_s_median']:.1f} ms; "
+                 f"first call {1e3 * e['first_eval_s']:.0f} ms")
+        L.append(f"     population of 50 (insertion_loss_many): {1e3 * e['population50_2threads_s']:.1f} ms on 2 threads "
+                 f"(budget {BUDGET['population_ms']:.0f} ms: ratio {1e3 * e['population50_2threads_s'] / BUDGET['population_ms']:.2f}), "
+                 f"{1e3 * e['population50_1thread_s']:.1f} ms on 1 (speed-up "
+                 f"{e['population50_1thread_s'] / e['population50_2threads_s']:.2f})")
+        tw = e["twin_realisation_s"] if exc == "realisation" else e["twin_expected_s"]
+        L.append(f"     plain NumPy twin (loop over frequencies) {1e3 * tw:.1f} ms: the kernel is "
+                 f"{tw / e['eval_s']:.0f} x faster")
+    return L
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", nargs="+", default=["H25"], choices=list(SEED_ROWS))
+    ap.add_argument("--quick", action="store_true", help="the quick objective (N = 512, 35 Hz)")
+    ap.add_argument("--repeat", type=int, default=20)
+    ap.add_argument("--json", type=Path, help="write the figures here too")
+    ap.add_argument("--child", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.child:
+        print("RESULT " + json.dumps(child(args.child, args.quick, args.repeat), default=float))
+        return 0
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", PYTHONPATH=str(ROOT))
+    print(f"bench_objective: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}")
+    rows = []
+    for name in args.cases:
+        cmd = [sys.executable, __file__, "--child", name, "--repeat", str(args.repeat)] + (["--quick"] if args.quick else [])
+        p = subprocess.run(cmd, env=env, capture_output=True, text=True)
+        line = [ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")]
+        if p.returncode or not line:
+            print(f"{name}: FAILED (exit {p.returncode})\n{p.stderr[-3000:]}")
+            continue
+        r = json.loads(line[-1][7:])
+        rows.append(r)
+        print("\n".join(report(r)), flush=True)
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=1, default=float))
+    return 0 if len(rows) == len(args.cases) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
