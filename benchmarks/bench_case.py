@@ -54,6 +54,9 @@ def run_one(name: str, *, quick: bool, excitation: str, workers: int, out: Path)
         m = re.findall(pat, text)
         if m:
             stages[key] = float(m[-1])
+    fin = re.findall(r"\[tunnelvib +([\d.]+) s\] final pass-by with and without the optimum \.\.\.", text)
+    if fin:                                          # the final pass-by, figures and files (the stage logs its
+        stages["final_passby_and_files_s"] = total - float(fin[-1])   # own time only when over 1 s)
     ga = re.findall(r"GA generation (\d+)/\d+: best IL ([-\d.]+) dB, (\d+) s", text)
     if ga:
         stages["ga_s"] = float(ga[-1][2])
@@ -96,7 +99,8 @@ def main(argv=None) -> int:
         print(f"{name}: total {r['total_s']:.1f} s (budget {budget:.0f} s on a free machine: ratio "
               f"{r['total_s'] / budget:.2f}{'' if not args.quick else ', quick preset'}); Green's functions and "
               f"forces {r.get('greens_and_forces_s', float('nan')):.1f} s, GA {r.get('ga_s', float('nan')):.0f} s "
-              f"({r['evaluations']} evaluations), final pass-by {r.get('final_passby_s', float('nan')):.1f} s; "
+              f"({r['evaluations']} evaluations), final pass-by, figures and files "
+              f"{r.get('final_passby_and_files_s', float('nan')):.1f} s; "
               f"peak memory {r['peak_rss_GB']:.2f} GB; load {r['load_1min']:.1f}")
         print(f"    IL = {r['IL_dB']:.2f} dB at y_d = {d['y_d']:.2f} m, l_d = {d['l_d']:.1f} m, "
               f"f_d = {d['f_d']:.2f} Hz, c_d = {d['c_d'] / 1e3:.2f} kN s/m")

@@ -105,12 +105,17 @@ def timings(name: str, obj_r, obj_e, repeat: int = 20) -> dict:
             obj.energy(lay)
             t_geo.append(time.perf_counter() - t0)
         k = iter(range(10 ** 9))
-        t_eval = best(lambda: obj.energy(same[next(k) % len(same)]), repeat)
+        t_all = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            obj.energy(same[next(k) % len(same)])
+            t_all.append(time.perf_counter() - t0)
+        t_eval, t_med = min(t_all), float(np.median(t_all))
         obj.insertion_loss_many(same[:4], threads=2)     # start the thread pool
         t_pop2 = best(lambda: obj.insertion_loss_many(same, threads=2), max(3, repeat // 4))
         t_pop1 = best(lambda: obj.insertion_loss_many(same, threads=1), max(3, repeat // 4))
         out[exc] = {"M": M, "first_eval_s": first, "new_geometry_eval_s_median": float(np.median(t_geo)),
-                    "eval_s": t_eval, "population50_2threads_s": t_pop2, "population50_1thread_s": t_pop1,
+                    "eval_s": t_eval, "eval_median_s": t_med, "population50_2threads_s": t_pop2, "population50_1thread_s": t_pop1,
                     **twins(M, 15, repeat)}
     return out
 
@@ -147,11 +152,13 @@ def report(r: dict) -> list[str]:
         e = r[exc]
         L.append(f"   {exc}: M = {e['M']} frequencies, 15 absorbers")
         fl = e["batched_numpy_s"] if exc == "realisation" else e.get("batched_numpy_expected_s", float("nan"))
-        what = ("batched LAPACK solve of the same M systems + quadratic form" if exc == "realisation" else
-                "batched inverse D of the M systems + tr(D X) + tr(D^H P D C_zz)")
-        L.append(f"     one evaluation (geometry cached) {1e3 * e['eval_s']:.2f} ms (budget {BUDGET['eval_ms']:.0f} ms: "
-                 f"ratio {1e3 * e['eval_s'] / BUDGET['eval_ms']:.2f}); arithmetic floor ({what}) "
-                 f"{1e3 * fl:.2f} ms: {e['eval_s'] / fl:.2f} x the floor")
+        what = ("arithmetic floor: a batched LAPACK solve of the same M systems + the quadratic form"
+                if exc == "realisation" else
+                "batched NumPy of the same arithmetic: inverse D of the M systems, tr(D X), tr(D^H P D C_zz)")
+        L.append(f"     one evaluation (geometry cached) {1e3 * e['eval_s']:.2f} ms best, "
+                 f"{1e3 * e.get('eval_median_s', float('nan')):.2f} ms median (budget {BUDGET['eval_ms']:.0f} ms: "
+                 f"ratio {1e3 * e['eval_s'] / BUDGET['eval_ms']:.2f}); {what} "
+                 f"{1e3 * fl:.2f} ms: {e['eval_s'] / fl:.2f} x that")
         L.append(f"     new geometry (tables + evaluation, median of 5) {1e3 * e['new_geometry_eval_s_median']:.1f} ms; "
                  f"first call {1e3 * e['first_eval_s']:.0f} ms")
         L.append(f"     population of 50 (insertion_loss_many): {1e3 * e['population50_2threads_s']:.1f} ms on 2 threads "

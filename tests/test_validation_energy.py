@@ -38,7 +38,7 @@ def test_band_fractions_cover_and_sum_to_one():
 
 def test_pattern_summary_finds_the_sides_and_the_centre():
     th = np.linspace(0, np.pi, 21)
-    sides = 1.0 + np.cos(2 * th) ** 2 * (1 + 0.1 * np.cos(th))   # largest at θ = 0 (then 180)
+    sides = 1.0 + np.cos(th) ** 2 * (1 + 0.1 * np.cos(th))   # largest at θ = 0 (then 180)
     p = tools.pattern_summary(th, sides)
     assert p["theta_max_deg"] == 0.0 and set(p["local_maxima_deg"][:2]) == {0.0, 180.0}
     crown = np.exp(-((th - np.pi / 2) / 0.3) ** 2)
@@ -74,7 +74,7 @@ def base():
 @pytest.fixture(scope="module")
 def rep(base, tmp_path_factory):
     return energy.case_report("H25", quick=True, out=tmp_path_factory.mktemp("energy"), loss_factors=(),
-                              readings=True, base=base)
+                              readings=False, base=base)
 
 
 def test_seed_position_is_snapped_to_the_quick_floor_positions(base, rep):
@@ -84,7 +84,7 @@ def test_seed_position_is_snapped_to_the_quick_floor_positions(base, rep):
     assert rep["y_used"] == pytest.approx(-2.95)
     for r in rep["excitations"].values():
         assert sorted(r["IL_neighbours"]) == pytest.approx([-2.95, -1.95])
-        assert r["IL_neighbours"][rep["y_used"]] == pytest.approx(r["IL"], rel=1e-9)
+        assert r["IL_neighbours"][rep["y_used"]] == pytest.approx(r["IL"], rel=1e-6)   # complex64 tables
 
 
 def test_il_is_ten_log_of_the_energy_ratio(rep):
@@ -134,20 +134,13 @@ def test_printed_rows_come_from_the_report(rep):
     assert f"{top[0]:g}-{top[1]:g} Hz ({100 * top[2]:.0f} %)" in f
 
 
-def test_readings_rows_are_computed(rep):
-    # the base here has no grid-sum kernels, so reading "lattice_sum" is left out; the others are computed
-    for r in rep["excitations"].values():
-        assert set(r["readings"]) == {"corrected", "K_d", "no_1_over_v"}
-        assert r["readings"]["K_d"] != r["readings"]["corrected"]
-    assert "lattice_sum" not in "\n".join(energy.report_lines(rep))
-
-
 def test_ga_and_de_log_every_evaluation(base):
-    obj = base.with_excitation("expected")
-    res = ga_vs_de.compare("H25", quick=True, evaluations=120, seeds=(0,), objective=obj)
+    # the realisation objective: its per-geometry tables are cheap (the expected one's cost seconds each)
+    res = ga_vs_de.compare("H25", quick=True, excitation="realisation", evaluations=60, seeds=(0,), objective=base)
+    assert set(res["runs"]) == {"GA seed 0", "DE seed 0"}
     for r in res["runs"].values():
         c = np.asarray(r["curve"])
-        assert r["n"] >= 100 and np.all(np.diff(c) >= -1e-12)           # best so far never gets worse
+        assert 50 <= r["n"] <= 60 and np.all(np.diff(c) >= -1e-12)       # best so far never gets worse
         assert r["best"] == c[-1]
     # the best IL is an IL of a design on the lattice, recomputed from the objective
     lines = "\n".join(ga_vs_de.report_lines(res))
@@ -156,12 +149,22 @@ def test_ga_and_de_log_every_evaluation(base):
 
 # ---- heavier: GAs, realisations, more lattices -----------------------------------------------------------
 @pytest.mark.slow
+def test_readings_rows_are_computed(base):
+    rep = energy.case_report("H25", quick=True, loss_factors=(), readings=True, base=base)
+    # the base here has no grid-sum kernels, so reading "lattice_sum" is left out; the others are computed
+    for r in rep["excitations"].values():
+        assert set(r["readings"]) == {"corrected", "K_d", "no_1_over_v"}
+        assert r["readings"]["K_d"] != r["readings"]["corrected"]
+        assert r["readings"]["corrected"] == pytest.approx(r["IL"], rel=1e-6)
+    assert "lattice_sum" not in "\n".join(energy.report_lines(rep))
+
+
+@pytest.mark.slow
 def test_table7_quick_rows(base):
     obj = base.with_excitation("expected")
     rep = table7.case_table("H25", quick=True, n_real=3, source=obj)
     for exc, d in rep["designs"].items():
         v = d["values"]
-        lay = table7.Case.preset("H25", quick=True)  # noqa: F841 (the preset exists)
         assert v["count"] == 15 and v["m_d"] == 800.0
         assert d["IL"] >= d["IL_seed_layout"] - 1.0
     sp = rep["spread"]

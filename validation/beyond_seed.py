@@ -15,7 +15,9 @@ On one objective of the case (``--excitation``, default expected; Green's functi
 (c) the IL of each optimum on the seed's excitation with profile seeds 1..N (its spread).
 
 The GA is the case's (the main job's operators and seed) with a population and generations that grow with
-the number of variables unless given (full: 50 × 150 per row count, quick: 30 × 30). Tables are printed; PNG
+the number of variables unless given (full: 50 × 150 per row count, quick: 30 × 30), followed by a steepest
+descent on the design lattice (:func:`polish`), so that each optimum is at least a local optimum of the lattice
+(the GA's own best is printed beside it). Tables are printed; PNG
 curves go to ``--out``. ``--quick``: the coarse preset, a few minutes in all.
 """
 from __future__ import annotations
@@ -36,6 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from design_tools import Clock, fmt_spread, realisations, spread  # noqa: E402
 from optim.case import Case  # noqa: E402
+from optim.design import ObjectiveFunction  # noqa: E402
 from optim.design_job import objective_for, problem_for, run_ga  # noqa: E402
 
 BUDGETS_T = (6.0, 12.0, 24.0, 48.0, 96.0, 120.0)
@@ -48,20 +51,42 @@ def _ga(case, population=None, generations=None):
     return replace(case.ga, population=p, generations=g, elite=max(1, int(np.ceil(0.05 * p))))
 
 
-def solve(case, obj, progress=None, label="") -> dict:
-    """The GA optimum of ``case`` on ``obj``: per-row values, IL, total mass, layout."""
+def polish(problem, obj, x, f, max_steps: int = 100):
+    """Steepest descent on the design lattice from the GA's best (each variable ± one index,
+    :meth:`DesignProblem.neighbours`) until no neighbour is better: the GA's best is then a local optimum of the
+    lattice, so that curves over budgets or rows are not GA noise. Returns (x, f, evaluations)."""
+    fn = ObjectiveFunction(problem, objective=obj)
+    n = 0
+    for _ in range(max_steps):
+        nb = problem.neighbours(x)
+        fv = fn(nb)
+        n += len(nb)
+        j = int(np.argmin(fv))
+        if not fv[j] < f:
+            break
+        x, f = nb[j], float(fv[j])
+    return x, f, n
+
+
+def solve(case, obj, progress=None, label="", refine: bool = True) -> dict:
+    """The GA optimum of ``case`` on ``obj`` (then :func:`polish` ed when ``refine``): per-row values, IL, total
+    mass, layout."""
     problem = problem_for(case, obj)
     t = time.perf_counter()
     res = run_ga(case, problem, obj)
-    lay = problem.layout(res.x)
-    vals = problem.values(res.x)
+    e0 = obj.energy()
+    il_ga = 10 * np.log10(e0 / res.f)
+    x, f, n_pol = (polish(problem, obj, res.x, res.f) if refine else (res.x, res.f, 0))
+    lay = problem.layout(x)
+    vals = problem.values(x)
     il = obj.insertion_loss(lay)
     mass = sum(v["m_d"] * v["count"] for v in vals)
     if progress:
-        progress(f"{label}: IL {il:.2f} dB, total mass {mass / 1e3:.1f} t, {res.n_evaluations} evaluations, "
-                 f"{time.perf_counter() - t:.0f} s")
-    return {"values": vals, "IL": il, "mass_t": mass / 1e3, "layout": lay, "evaluations": int(res.n_evaluations),
-            "seconds": time.perf_counter() - t, "n_var": problem.n_var}
+        progress(f"{label}: IL {il:.2f} dB (GA {il_ga:.2f} dB, then {n_pol} evaluations of lattice descent), total "
+                 f"mass {mass / 1e3:.1f} t, {res.n_evaluations} GA evaluations, {time.perf_counter() - t:.0f} s")
+    return {"values": vals, "IL": il, "IL_ga": float(il_ga), "mass_t": mass / 1e3, "layout": lay,
+            "evaluations": int(res.n_evaluations) + n_pol, "seconds": time.perf_counter() - t,
+            "n_var": problem.n_var}
 
 
 def base(name="H25", *, quick=True, excitation="expected", progress=None):
@@ -94,9 +119,9 @@ def mass_budget(case, obj, budgets_t=BUDGETS_T, rows=(1, 2), *, population=None,
 
 def report_lines(a: dict, b: dict, sp: dict | None) -> list[str]:
     L = ["== (a) rows optimised together (15 x 800 kg each)",
-         f"   {'M':>2s} {'IL [dB]':>8s} {'mass [t]':>9s} {'evals':>6s}  rows (y_d m, l_d m, f_d Hz, c_d kN s/m)"]
+         f"   {'M':>2s} {'IL [dB]':>8s} {'(GA)':>6s} {'mass [t]':>9s} {'evals':>6s}  rows (y_d m, l_d m, f_d Hz, c_d kN s/m)"]
     for m, r in a.items():
-        L.append(f"   {m:2d} {r['IL']:8.2f} {r['mass_t']:9.1f} {r['evaluations']:6d}  " + "; ".join(
+        L.append(f"   {m:2d} {r['IL']:8.2f} {r.get('IL_ga', float('nan')):6.2f} {r['mass_t']:9.1f} {r['evaluations']:6d}  " + "; ".join(
             f"({v['y_d']:.2f}, {v['l_d']:.1f}, {v['f_d']:.2f}, {v['c_d'] / 1e3:.1f})" for v in r["values"]))
     if a:
         ms = sorted(a)
@@ -106,9 +131,10 @@ def report_lines(a: dict, b: dict, sp: dict | None) -> list[str]:
              "B / (15 M))")
     rows = sorted({m for m, _ in b})
     budgets = sorted({x for _, x in b})
-    L.append("   " + f"{'B [t]':>6s}" + "".join(f"{f'M={m}':>9s}" for m in rows) + "   m_d of the optima [kg]")
+    L.append("   " + f"{'B [t]':>6s}" + "".join(f"{f'M={m} (GA)':>15s}" for m in rows) + "   m_d of the optima [kg]")
     for x in budgets:
-        L.append("   " + f"{x:6g}" + "".join(f"{b[m, x]['IL']:9.2f}" for m in rows) + "   " + ", ".join(
+        L.append("   " + f"{x:6g}" + "".join(f"{b[m, x]['IL']:8.2f} ({b[m, x].get('IL_ga', float('nan')):4.2f})"
+                                          for m in rows) + "   " + ", ".join(
             "/".join(f"{v['m_d']:.0f}" for v in b[m, x]["values"]) for m in rows))
     if sp:
         L.append("== (c) IL over the seed's excitation, profile seeds 1..%d" % len(next(iter(sp.values()))["values"]))

@@ -83,20 +83,20 @@ def band_fractions(frequency, energy, bands=ENERGY_BANDS) -> list[tuple[float, f
 
 def pattern_summary(theta, e_theta) -> dict:
     """Where E(θ) is largest: the global maximum, the local maxima (θ in degrees, 0 and 180 the sides, 90 the
-    crown), and the share of the θ-integral over the centre 60°-120° against the sides (trapezoid in θ)."""
+    crown), and the share of the θ-integral over the centre 60°-120° (E(θ) linear between the receivers; 1/3
+    for a uniform pattern)."""
     th = np.degrees(np.asarray(theta, float))
     e = np.asarray(e_theta, float)
     i = int(np.argmax(e))
     loc = [j for j in range(e.size) if (j == 0 or e[j] >= e[j - 1]) and (j == e.size - 1 or e[j] >= e[j + 1])]
     loc = sorted(loc, key=lambda j: -e[j])
-    r = np.radians(th)
-    w = np.zeros_like(r)                                  # trapezoid weights in θ
-    w[1:] += 0.5 * np.diff(r)
-    w[:-1] += 0.5 * np.diff(r)
-    tot = float(np.sum(w * e))
-    centre = (th >= 60.0 - 1e-9) & (th <= 120.0 + 1e-9)
+    fine = np.linspace(th[0], th[-1], 20 * (th.size - 1) + 1)   # E(θ) linear between the receivers
+    fine = np.union1d(fine, [x for x in (60.0, 120.0) if th[0] < x < th[-1]])
+    ef = np.interp(fine, th, e)
+    tot = float(np.trapezoid(ef, fine))
+    c = (fine >= 60.0 - 1e-9) & (fine <= 120.0 + 1e-9)
     return {"theta_max_deg": float(th[i]), "e_max": float(e[i]), "local_maxima_deg": [float(th[j]) for j in loc],
-            "centre_share": float(np.sum((w * e)[centre]) / tot), "e_crown": float(np.interp(90.0, th, e))}
+            "centre_share": float(np.trapezoid(ef[c], fine[c]) / tot), "e_crown": float(np.interp(90.0, th, e))}
 
 
 def spread(objectives, layouts: dict) -> dict:

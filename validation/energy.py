@@ -1,7 +1,7 @@
 """Seed 003 Figs. 11-14 and Table 7's insertion loss: the seed's own optimum layout on our model (issue 10, item 7).
 
 Run ``OPENBLAS_NUM_THREADS=1 python validation/energy.py [--quick] [--cases H20 H25 S20 S25] [--out DIR]
-[--no-loss-factors] [--no-readings]``.
+[--no-loss-factors] [--loss-factors 0.02 0.05] [--loss-factors-only] [--no-readings]``.
 
 For each case, the seed's Table 7 row (15 absorbers of 800 kg at y_d, l_d, f_d, c_d) on the energy objective of
 :mod:`dva_coupling.objective` (Green's functions once per model, reused for every excitation and reading):
@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 import warnings
@@ -122,20 +123,34 @@ def case_report(name: str, *, quick: bool, out: Path | None = None, loss_factors
         rep["excitations"][exc] = r
         if progress:
             progress(f"{name} {exc}: IL {r['IL']:.2f} dB; readings done")
+    t = time.perf_counter()
+    for (eta, exc), (e, _, il) in loss_factor_rows(name, quick=quick, loss_factors=loss_factors,
+                                                   progress=progress).items():
+        rep["excitations"][exc]["loss_factors"][eta] = il
+        rep["excitations"][exc]["E_loss_factors"][eta] = e
+    if loss_factors:
+        times["loss_factors"] = time.perf_counter() - t
+    return rep
+
+
+def loss_factor_rows(name: str, *, quick: bool, loss_factors=LOSS_FACTORS, progress=None) -> dict:
+    """{(eta, excitation): (E, E′, IL)} of the seed's Table 7 layout with loss factor eta in the lining and the
+    floor (one lattice per eta; the layout's y_d snapped as in :func:`case_report`)."""
+    out = {}
     for eta in loss_factors:
         t = time.perf_counter()
         b = EnergyObjective(with_loss_factor(seed_case(name), eta), seed_case_speed(name), seed=PROFILE_SEED,
                             excitation="realisation", quick=quick)
+        row = seed_row(name, b)[0]
         for exc in EXCITATIONS:
             lo = b if exc == "realisation" else b.with_excitation("expected")
-            rep["excitations"][exc]["loss_factors"][eta] = lo.insertion_loss(row)
-            rep["excitations"][exc]["E_loss_factors"][eta] = lo.energy()
+            e, ew = lo.energy(), lo.energy(row)
+            out[eta, exc] = (e, ew, 10 * math.log10(e / ew))
             del lo
         del b
-        times[f"eta={eta}"] = time.perf_counter() - t
         if progress:
-            progress(f"{name}: loss factor {eta}: {times[f'eta={eta}']:.0f} s")
-    return rep
+            progress(f"{name}: loss factor {eta:g}: {time.perf_counter() - t:.0f} s")
+    return out
 
 
 def report_lines(rep: dict) -> list[str]:
@@ -205,14 +220,28 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="N = 512, dt = 1/80 s, 35 Hz, positions every 1 m")
     ap.add_argument("--out", type=Path, default=ROOT / "validation_out" / "energy")
     ap.add_argument("--no-loss-factors", action="store_true", help="skip the loss factors 0.02, 0.05")
+    ap.add_argument("--loss-factors", type=float, nargs="+", default=list(LOSS_FACTORS),
+                    help="concrete loss factors beside the seed's 0 (default 0.02 0.05)")
+    ap.add_argument("--loss-factors-only", action="store_true",
+                    help="only the IL at the loss factors (one Green's-function lattice each; no seed-model run)")
     ap.add_argument("--no-readings", action="store_true", help="skip the seed's readings")
     args = ap.parse_args(argv)
     warnings.simplefilter("ignore")
     clock = Clock()
     reps = []
+    if args.loss_factors_only:
+        for name in args.cases:
+            rows = loss_factor_rows(name, quick=args.quick, loss_factors=tuple(args.loss_factors), progress=clock)
+            print("\n".join(f"{name}{' (quick)' if args.quick else ''} loss factor {eta:g}, {exc}: E = {e:.4g} J, "
+                            f"E' = {ew:.4g} J, IL = {il:.2f} dB of the seed's Table 7 layout (seed "
+                            f"{SEED_TABLE7[name][4]} dB)" for (eta, exc), (e, ew, il) in rows.items()), flush=True)
+            args.out.mkdir(parents=True, exist_ok=True)
+            (args.out / f"{name}_loss_factors.json").write_text(json.dumps(
+                {f"{eta:g}/{exc}": v for (eta, exc), v in rows.items()}, indent=1, default=float))
+        return 0
     for name in args.cases:
         rep = case_report(name, quick=args.quick, out=args.out,
-                          loss_factors=() if args.no_loss_factors else LOSS_FACTORS,
+                          loss_factors=() if args.no_loss_factors else tuple(args.loss_factors),
                           readings=not args.no_readings, progress=clock)
         reps.append(rep)
         print("\n".join(report_lines(rep)), flush=True)

@@ -138,10 +138,11 @@ def report_lines(res: dict) -> list[str]:
     cps = [c for c in CHECKPOINTS if c <= max(r["n"] for r in runs.values())]
     L = [f"== GA vs DE ({res['case']}{' quick' if res['quick'] else ''}, {res['excitation']}): best IL [dB] after n "
          f"objective evaluations; design lattice of {res['design_space']:.3g} designs"]
-    L.append("   " + f"{'run':14s}" + "".join(f"{c:>8d}" for c in cps) + f"{'total n':>9s}{'s':>7s}")
+    L.append("   " + f"{'run':14s}" + "".join(f"{c:>8d}" for c in cps) + f"{'final':>8s}{'total n':>9s}{'s':>7s}")
     for k, r in runs.items():
         cells = "".join(f"{r['curve'][c - 1]:8.3f}" if c <= r["n"] else f"{'':8s}" for c in cps)
-        L.append(f"   {k:14s}{cells}{r['n']:9d}{r['seconds']:7.1f}")
+        L.append(f"   {k:14s}{cells}{r['best']:8.3f}{r['n']:9d}{r['seconds']:7.1f}")
+    L.append("   (DE stops before its budget when its population has collapsed onto one design: tol = atol = 0)")
     for m in ("GA", "DE"):
         b = [r["best"] for r in runs.values() if r["method"] == m]
         L.append(f"   {m}: best IL over seeds {np.mean(b):.3f} dB mean, [{min(b):.3f}, {max(b):.3f}]")

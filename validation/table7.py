@@ -131,9 +131,14 @@ def report_lines(rep: dict) -> list[str]:
             d = sp["difference"]
             L.append(f"     paired difference {d['of'][0]} - {d['of'][1]}: mean {d['mean']:+.2f} dB, std "
                      f"{d['std']:.2f} dB; the first is better in {d['first_better_in']} of {d['n']}")
-            L.append("     => a difference of 0.5 dB between two designs is "
+            se = d["std"] / max(d["n"], 1) ** 0.5
+            L.append("     => in one realisation (the seed's method) a 0.5 dB difference between two designs is "
                      + ("beyond" if 0.5 > 2 * d["std"] else "within")
-                     + f" twice the paired spread ({2 * d['std']:.2f} dB); the single-design spread is "
+                     + f" twice the paired spread ({2 * d['std']:.2f} dB), so one profile "
+                     + ("can" if 0.5 > 2 * d["std"] else "cannot")
+                     + f" rank them; over {d['n']} realisations the mean difference {d['mean']:+.2f} dB has a "
+                     + f"standard error of {se:.2f} dB ({abs(d['mean']) / se if se > 0 else float('inf'):.1f} standard "
+                     + "errors); the single-design spread is "
                      + f"{max(v['std'] for k, v in sp.items() if k != 'difference'):.2f} dB")
     return L
 
