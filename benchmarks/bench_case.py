@@ -18,13 +18,14 @@ import json
 import os
 import re
 import shutil
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _child import emit, run_child  # noqa: E402  (the benchmarks folder is not a package)
 
 #: budget of a whole case from a cold start [s] (docs/design.md §5)
 BUDGET_S = {"H20": 180.0, "H25": 180.0, "S20": 300.0, "S25": 300.0}
@@ -78,7 +79,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.child:
         r = run_one(args.child, quick=args.quick, excitation=args.excitation, workers=args.workers, out=args.out)
-        print("RESULT " + json.dumps(r, default=float))
+        emit(r)
         return 0
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", PYTHONPATH=str(ROOT))
     print(f"bench_case: {'quick' if args.quick else 'full'} preset, excitation {args.excitation}, "
@@ -87,12 +88,9 @@ def main(argv=None) -> int:
     for name in args.cases:
         cmd = [sys.executable, __file__, "--child", name, "--excitation", args.excitation, "--workers",
                str(args.workers), "--out", str(args.out)] + (["--quick"] if args.quick else [])
-        p = subprocess.run(cmd, env=env, capture_output=True, text=True)
-        line = [ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")]
-        if p.returncode or not line:
-            print(f"{name}: FAILED (exit {p.returncode})\n{p.stderr[-3000:]}")
+        r = run_child(name, cmd, env)
+        if r is None:
             continue
-        r = json.loads(line[-1][7:])
         rows.append(r)
         budget = BUDGET_S[name]
         d = r["design"] if isinstance(r["design"], dict) else r["design"][0]

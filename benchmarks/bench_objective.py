@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -33,6 +32,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _child import emit, run_child  # noqa: E402  (the benchmarks folder is not a package)
 
 BUDGET = {"eval_ms": 2.0, "population_ms": 50.0, "precompute_s": 90.0, "memory_GB": 6.0}
 SEED_ROWS = {"H20": (3.55, 7.5, 31.52, 14.09e3), "H25": (-2.45, 4.5, 28.83, 27.07e3),
@@ -180,19 +181,16 @@ def main(argv=None) -> int:
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
-        print("RESULT " + json.dumps(child(args.child, args.quick, args.repeat), default=float))
+        emit(child(args.child, args.quick, args.repeat))
         return 0
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", PYTHONPATH=str(ROOT))
     print(f"bench_objective: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}")
     rows = []
     for name in args.cases:
         cmd = [sys.executable, __file__, "--child", name, "--repeat", str(args.repeat)] + (["--quick"] if args.quick else [])
-        p = subprocess.run(cmd, env=env, capture_output=True, text=True)
-        line = [ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")]
-        if p.returncode or not line:
-            print(f"{name}: FAILED (exit {p.returncode})\n{p.stderr[-3000:]}")
+        r = run_child(name, cmd, env)
+        if r is None:
             continue
-        r = json.loads(line[-1][7:])
         rows.append(r)
         print("\n".join(report(r)), flush=True)
     if args.json:

@@ -183,14 +183,7 @@ def beam_passby(rail, fastener, rows, grid, load, receivers=(0.0,)) -> BeamPassb
     xd, _, md, kd, cd, _ = layout_arrays(lay)
     if np.unique(np.round(xd, 9)).size != xd.size:
         raise ValueError("beam_passby: two absorbers at the same x on the one beam (rows overlap); move a row")
-    p = chk.finite_array("load", load)
-    if p.shape != (grid.n,):
-        raise ValueError(f"load must have shape ({grid.n},) (one value per grid.t), got {p.shape}")
-    xr = chk.finite_array("receivers", receivers).ravel()
-    edge = max(abs(p[0]), abs(p[-1]))
-    if edge > 1e-6 * max(np.max(np.abs(p)), 1e-300):
-        warnings.warn(f"load is {edge / np.max(np.abs(p)):.1e} of its peak at the window ends: the periodic "
-                      "grid solution wraps it around; taper the load or lengthen the window", stacklevel=2)
+    p, xr = _load_and_receivers(grid, load, receivers)
     spec = grid.spectrum(p)
     xs = np.concatenate([xd, xr])
     u0 = beam_passby_spectra(rail, fastener, grid, spec, xs)
@@ -206,3 +199,17 @@ def beam_passby(rail, fastener, rows, grid, load, receivers=(0.0,)) -> BeamPassb
         return np.real(grid.history(fold(u_unf, grid.n)))
 
     return BeamPassby(grid.t, xr, hist(ur.T), hist(u0[xd.size:]), hist(z.T), hist(zc.T), xd, w)
+
+
+def _load_and_receivers(grid, load, receivers):
+    """Checked load history (N,) [N] and receiver positions (n_r,) [m]; warns when the load does not vanish at
+    the window ends (the periodic grid solution would wrap it around)."""
+    p = chk.finite_array("load", load)
+    if p.shape != (grid.n,):
+        raise ValueError(f"load must have shape ({grid.n},) (one value per grid.t), got {p.shape}")
+    xr = chk.finite_array("receivers", receivers).ravel()
+    edge = max(abs(p[0]), abs(p[-1]))
+    if edge > 1e-6 * max(np.max(np.abs(p)), 1e-300):
+        warnings.warn(f"load is {edge / np.max(np.abs(p)):.1e} of its peak at the window ends: the periodic "
+                      "grid solution wraps it around; taper the load or lengthen the window", stacklevel=3)
+    return p, xr

@@ -52,7 +52,6 @@ summed; U⁰ itself is :func:`dva_coupling.beam.beam_passby_spectra`, the same n
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 
@@ -63,7 +62,7 @@ from pip_tunnel.track import Fastener, Rail
 
 from ._kernels import _lu_solve
 from .absorber import as_layout
-from .beam import SPECTRUM_FLOOR, BeamPassby, beam_passby_spectra, fold
+from .beam import SPECTRUM_FLOOR, BeamPassby, _load_and_receivers, beam_passby_spectra, fold
 from .coupling import dynamic_stiffness, transmissibility
 
 __all__ = ["lattice_receptance", "periodic_beam_passby", "periodic_plane_wave", "periodic_sites"]
@@ -323,14 +322,7 @@ def periodic_beam_passby(rail, fastener, rows, grid, load, receivers=(0.0,), nei
         raise ValueError(f"grid must be a MovingFrameGrid, got {type(grid).__name__}")
     l, x0, md, kd, cd = _periodic_rows("periodic_beam_passby", rows)
     site_x, site_row = periodic_sites(rows, neighbours)
-    p = chk.finite_array("load", load)
-    if p.shape != (grid.n,):
-        raise ValueError(f"load must have shape ({grid.n},) (one value per grid.t), got {p.shape}")
-    xr = chk.finite_array("receivers", receivers).ravel()
-    edge = max(abs(p[0]), abs(p[-1]))
-    if edge > 1e-6 * max(np.max(np.abs(p)), 1e-300):
-        warnings.warn(f"load is {edge / np.max(np.abs(p)):.1e} of its peak at the window ends: the periodic "
-                      "grid solution wraps it around; taper the load or lengthen the window", stacklevel=2)
+    p, xr = _load_and_receivers(grid, load, receivers)
     spec = np.ascontiguousarray(grid.spectrum(p), dtype=complex)
     u0 = beam_passby_spectra(rail, fastener, grid, spec, xr)                 # (n_r, 2N − 1)
     w = grid.domega * (np.arange(2 * grid.n - 1) - grid.n)

@@ -21,6 +21,17 @@ def _fig(size=(6.4, 3.6)):
     return fig, fig.add_subplot()
 
 
+def _finish(fig, ax, xlabel, ylabel, title, legend="small"):
+    """Axis labels with units, title, legend (None: none) and grid: the same on every figure here."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize="medium")
+    if legend:
+        ax.legend(fontsize=legend, ncol=2 if legend == "x-small" else 1)
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
 def plot_power(res, title: str = ""):
     """P(t) through the strip [W] (seed Fig. 11); the energies in the legend."""
     fig, ax = _fig()
@@ -31,11 +42,7 @@ def plot_power(res, title: str = ""):
         ax.plot(res.t, res.power, **{**_WITHOUT, "label": f"without absorbers, E = {res.energy:.3g} J"})
         ax.plot(res.t, res.power_with, **{**_WITH, "label": f"with absorbers, E' = {res.energy_with:.3g} J"})
         ax.legend(fontsize="small")
-    ax.set_xlabel("time t [s]")
-    ax.set_ylabel("power through the strip P [W]")
-    ax.set_title(title, fontsize="medium")
-    ax.grid(True, alpha=0.3)
-    return fig
+    return _finish(fig, ax, "time t [s]", "power through the strip P [W]", title, None)
 
 
 def plot_esd(res, title: str = ""):
@@ -43,12 +50,7 @@ def plot_esd(res, title: str = ""):
     fig, ax = _fig()
     ax.plot(res.frequency, res.esd, **{**_WITHOUT, "label": f"without, E = {res.energy:.3g} J"})
     ax.plot(res.frequency, res.esd_with, **{**_WITH, "label": f"with, E' = {res.energy_with:.3g} J"})
-    ax.set_xlabel("frequency f [Hz]")
-    ax.set_ylabel("energy spectral density [J/Hz]")
-    ax.set_title(title, fontsize="medium")
-    ax.legend(fontsize="small")
-    ax.grid(True, alpha=0.3)
-    return fig
+    return _finish(fig, ax, "frequency f [Hz]", "energy spectral density [J/Hz]", title, "small")
 
 
 def plot_band_energy(res, title: str = ""):
@@ -59,12 +61,7 @@ def plot_band_energy(res, title: str = ""):
     for e, style in ((res.band_energy, _WITHOUT), (res.band_energy_with, _WITH)):
         ax.step(x, db_power(np.maximum(e, floor), REF_ENERGY_1J), where="mid", **style)
     ax.set_xticks(x, res.bands.labels, rotation=90, fontsize="small")
-    ax.set_xlabel("one-third-octave band centre frequency [Hz]")
-    ax.set_ylabel("band energy [dB re 1 J]")
-    ax.set_title(title, fontsize="medium")
-    ax.legend(fontsize="small")
-    ax.grid(True, alpha=0.3)
-    return fig
+    return _finish(fig, ax, "one-third-octave band centre frequency [Hz]", "band energy [dB re 1 J]", title, "small")
 
 
 def plot_pattern(res, title: str = ""):
@@ -73,12 +70,7 @@ def plot_pattern(res, title: str = ""):
     deg = np.degrees(res.theta)
     ax.plot(deg, res.e_theta, marker="o", ms=3, **_WITHOUT)
     ax.plot(deg, res.e_theta_with, marker="s", ms=3, **_WITH)
-    ax.set_xlabel("receiver angle θ [°] (90° straight up)")
-    ax.set_ylabel("energy per radian E(θ) [J/rad]")
-    ax.set_title(title, fontsize="medium")
-    ax.legend(fontsize="small")
-    ax.grid(True, alpha=0.3)
-    return fig
+    return _finish(fig, ax, "receiver angle θ [°] (90° straight up)", "energy per radian E(θ) [J/rad]", title, "small")
 
 
 def plot_velocity_levels(bands, levels, levels_with, labels, title: str = ""):
@@ -89,12 +81,8 @@ def plot_velocity_levels(bands, levels, levels_with, labels, title: str = ""):
         (ln,) = ax.step(x, levels[i], where="mid", lw=1.0, label=f"{lab} without")
         ax.step(x, levels_with[i], where="mid", lw=1.0, ls="--", color=ln.get_color(), label=f"{lab} with")
     ax.set_xticks(x, bands.labels, rotation=90, fontsize="small")
-    ax.set_xlabel("one-third-octave band centre frequency [Hz]")
-    ax.set_ylabel("velocity level L$_v$ [dB re 10$^{-9}$ m/s]")
-    ax.set_title(title, fontsize="medium")
-    ax.legend(fontsize="x-small", ncol=2)
-    ax.grid(True, alpha=0.3)
-    return fig
+    return _finish(fig, ax, "one-third-octave band centre frequency [Hz]",
+                   "velocity level L$_v$ [dB re 10$^{-9}$ m/s]", title, "x-small")
 
 
 def energy_figures(res, name: str = "") -> dict:

@@ -28,7 +28,7 @@ import numpy as np
 
 from .greens import CONVENTIONS
 from .moving_frame import MovingFrameGrid
-from .store import DamagedEntry, package_version
+from .store import DamagedEntry, _fsync_dir, package_version
 
 FORMAT = "tunnelvib.MovingFrameGreens"
 FORMAT_VERSION = 1
@@ -102,19 +102,6 @@ def _file_sha256(path: Path) -> str:
         for block in iter(lambda: fh.read(_READ_CHUNK), b""):
             h.update(block)
     return h.hexdigest()
-
-
-def _fsync_dir(folder: Path) -> None:
-    try:
-        fd = os.open(folder, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
 
 
 def _write_file(path: Path, write) -> None:
