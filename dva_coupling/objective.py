@@ -290,13 +290,16 @@ class EnergyObjective:
             self._pool = ThreadPoolExecutor(max_workers=threads)
         return np.array(list(self._pool.map(lambda lay: insertion_loss(e0, self.energy(lay)), layouts)))
 
+    def _geometry_and_stiffness(self, layout):
+        """The layout's cached geometry products and its absorbers' k*(ω_m), shape (M, n_a) [N/m]."""
+        rows = as_layout(layout)
+        _, _, md, kd, cd, _ = layout_arrays(rows)
+        return self._geometry(rows), dynamic_stiffness(md, kd, cd, self.case.omega)
+
     def evaluate(self, layout) -> EnergyResult:
         """E, E′, E(θ), ESD, one-third-octave energies and (realisation) P(t), with and without ``layout``."""
-        rows = as_layout(layout)
-        g = self._geometry(rows)
-        _, _, md, kd, cd, _ = layout_arrays(rows)
-        c, w = self.case, self.case.omega
-        ks = dynamic_stiffness(md, kd, cd, w)
+        g, ks = self._geometry_and_stiffness(layout)
+        c = self.case
         df = c.grid.domega / (2 * math.pi)
         th = np.asarray(c.strip.thetas)
         wt = c.strip.weights
@@ -322,11 +325,8 @@ class EnergyObjective:
         """Per frequency and strip receiver, the contribution to the mean-square radial soil velocity over the
         grid's window T, 2|V_r(f_m)|² Δf / T [(m/s)²], without and with ``layout`` (expected: averaged over
         the profiles); shapes (M, n_θ). Sum over a band for its one-third-octave level."""
-        rows = as_layout(layout)
-        g = self._geometry(rows)
-        _, _, md, kd, cd, _ = layout_arrays(rows)
+        g, ks = self._geometry_and_stiffness(layout)
         c, w = self.case, self.case.omega
-        ks = dynamic_stiffness(md, kd, cd, w)
         df = c.grid.domega / (2 * math.pi)
         fac = 2.0 * df / c.grid.duration
         if self.excitation == "realisation":

@@ -201,6 +201,14 @@ def _check_greens(greens) -> MovingFrameGreens:
     return greens
 
 
+def _check_train(train) -> Train:
+    """The train, default ``Train.preset("seed003")``."""
+    train = Train.preset("seed003") if train is None else train
+    if not isinstance(train, Train):
+        raise ValueError(f"train must be a Train or None, got {type(train).__name__}")
+    return train
+
+
 def passby_forces(greens: MovingFrameGreens, model, train: Train | None, unevenness, *,
                   h_rails=None) -> PassbyForces:
     """Stage 2: rail profiles → wheel/rail forces of the train (seed Eqs. 1-7).
@@ -225,11 +233,8 @@ def passby_forces(greens: MovingFrameGreens, model, train: Train | None, unevenn
     -------
     PassbyForces
     """
-    greens = _check_greens(greens)
+    greens, train = _check_greens(greens), _check_train(train)
     grid = greens.grid
-    train = Train.preset("seed003") if train is None else train
-    if not isinstance(train, Train):
-        raise ValueError(f"train must be a Train or None, got {type(train).__name__}")
     wmax = greens.meta["omega_tilde_max"]
     if h_rails is None:
         h_rails = greens.rails_h_tilde(model.track.rail, model.track.fastener)
@@ -272,11 +277,8 @@ def passby_responses(greens: MovingFrameGreens, forces, train: Train | None = No
     -------
     PassbyCase
     """
-    greens = _check_greens(greens)
+    greens, train = _check_greens(greens), _check_train(train)
     grid = greens.grid
-    train = Train.preset("seed003") if train is None else train
-    if not isinstance(train, Train):
-        raise ValueError(f"train must be a Train or None, got {type(train).__name__}")
     chk.one_of("method", method, METHODS)
     for c in soil_components:
         chk.one_of("soil_components", c, SOIL_COMPONENTS)
