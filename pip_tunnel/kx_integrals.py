@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 
 import numpy as np
 from scipy import special
@@ -37,6 +38,16 @@ __all__ = ["near_real_poles", "refine_poles", "refinement_points", "fit_residues
 
 #: relative offsets t of the extra samples k = Re z + |Im z| t placed around each near-real pole
 REFINE_OFFSETS = (0.0, -0.5, 0.5, -1.0, 1.0, -2.0, 2.0, -4.0, 4.0, -8.0, 8.0)
+
+
+def _aaa(AAA, z, f, rtol, max_terms):
+    """scipy's AAA fit, without its "failed to converge" warning: ``rtol`` is an aim here, not a requirement.
+    Only the poles nearest the real axis are used, they are captured in the first few terms, and the kernels
+    built on them are checked against independent quadrature (tests/test_lattice.py); on a seed case the
+    warning otherwise fires for many of the thousands of local fits and says nothing actionable."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="AAA failed to converge", category=RuntimeWarning)
+        return AAA(z, f, rtol=rtol, max_terms=max_terms)
 
 
 def near_real_poles(k, f, *, dk: float, width: float = 1.5, rtol: float = 1e-9, parity: int = 0,
@@ -98,7 +109,7 @@ def near_real_poles(k, f, *, dk: float, width: float = 1.5, rtol: float = 1e-9, 
         lo, hi = max(0, c - window), min(n, c + window + 1)
         if hi - lo < 8:
             continue
-        fit = AAA(k[lo:hi], f[lo:hi], rtol=rtol, max_terms=min(20, (hi - lo) // 2))
+        fit = _aaa(AAA, k[lo:hi], f[lo:hi], rtol, min(20, (hi - lo) // 2))
         z = np.asarray(fit.poles())
         sel = (np.abs(z.imag) < width * dk) & (np.abs(z.real - k[c]) < 3.0 * dk)
         sel &= (z.real > (0.5 * dk if parity else k[0] + 0.5 * dk)) & (z.real < k[-1] - 0.5 * dk)
@@ -139,7 +150,7 @@ def refine_poles(k_local, f_local, poles, *, rtol: float = 1e-11) -> np.ndarray:
     if z0.size == 0 or kl.size < 6:
         return z0
     c, s_ = 0.5 * (kl[0] + kl[-1]), max(0.5 * (kl[-1] - kl[0]), 1e-300)
-    fit = AAA((kl - c) / s_, fl, rtol=rtol, max_terms=min(30, kl.size // 2))
+    fit = _aaa(AAA, (kl - c) / s_, fl, rtol, min(30, kl.size // 2))
     zf = np.asarray(fit.poles()) * s_ + c
     out = z0.copy()
     for i, z in enumerate(z0):
