@@ -1,4 +1,4 @@
-"""The worked examples in examples/: they parse, and (once the real evaluator exists) run in quick form."""
+"""The worked examples in examples/: they parse, and they run in quick form."""
 from __future__ import annotations
 
 import math
@@ -27,8 +27,6 @@ def test_h20_soil_speed_parses_to_nine_points_none_sharing_greens():
 def test_h20_soil_speed_runs_in_quick_form(tmp_path):
     """The real evaluator on the example (quick grids): every point ok with a finite insertion loss. Minutes (9
     Green's-function sets of the quick grids), hence `slow`: python -m pytest -m slow tests/test_examples.py."""
-    pytest.importorskip("optim.case", reason="optim.case (case files) is not merged yet")
-    pytest.importorskip("optim.design_job", reason="optim.design_job:evaluate_point (the lead's) is not merged yet")
     from optim.study import run_study
 
     with open(os.devnull, "w") as log:
@@ -37,3 +35,45 @@ def test_h20_soil_speed_runs_in_quick_form(tmp_path):
     il = [r["insertion_loss_dB"] for r in res.extra["table"].rows]
     assert all(math.isfinite(v) for v in il)
     assert (tmp_path / "h20" / "plots" / "insertion_loss_dB.png").is_file()
+
+
+TUNING = ROOT / "examples" / "h25_tuning.toml"
+
+
+def test_h25_tuning_parses_to_nine_points_sharing_one_greens_set():
+    """Only the absorbers change along its axes, so all 9 points share one Green's-function and force set."""
+    s = load_study(TUNING, Hooks())
+    assert s.quick and s.kind == "layout" and len(s.points) == 9
+    assert len(s.groups("greens")) == 1 and len(s.groups("forces")) == 1
+    assert [a.unit for a in s.axes] == ["Hz", "N s/m"]
+
+
+def test_h25_tuning_runs_in_quick_form_and_the_seed_tuning_point_equals_a_direct_evaluation(tmp_path):
+    """The real evaluator on the second example (quick grids, one Green's set computed once, then loaded):
+    every point ok, and the point at the seed's own tuning (28.83 Hz, 27.07 kN s/m) equals the main job's
+    `evaluate_point` called directly on that layout — the study machinery adds nothing to the number.
+    Detuning by ±10 % or halving/doubling the damping cannot raise the IL of a tuned absorber everywhere: the
+    9 values are not all equal (the axes reach the evaluator)."""
+    from optim.study import run_study
+
+    with open(os.devnull, "w") as log:
+        res = run_study(load_study(TUNING, Hooks()), tmp_path / "h25", log=log)
+    assert res.extra["counts"] == {"ok": 9, "failed": 0, "missing": 0}
+    rows = res.extra["table"].rows
+    il = [r["insertion_loss_dB"] for r in rows]
+    assert all(math.isfinite(v) for v in il)
+    assert max(il) - min(il) > 0.01
+    centre = [r for r in rows if r["layout.frequency_Hz"] == 28.83 and r["layout.damping_Ns_per_m"] == 27070.0]
+    assert len(centre) == 1
+    assert (tmp_path / "h25" / "plots" / "insertion_loss_dB.png").is_file()
+
+    from dataclasses import replace
+
+    from optim.case import Case
+    from optim.design_job import evaluate_point
+
+    case = Case.preset("H25", quick=True)
+    case = case.with_(design=replace(case.design, positions=(-2.45,)))
+    seed_row = {"y_d": -2.45, "l_d": 4.5, "f_d": 28.83, "c_d": 27070.0, "m_d": 800.0, "count": 15}
+    direct = evaluate_point(case, "layout", seed_row, None, cache_root=tmp_path / "h25" / "cache")
+    assert direct["insertion_loss_dB"] == pytest.approx(centre[0]["insertion_loss_dB"], rel=1e-9, abs=1e-12)
