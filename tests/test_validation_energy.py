@@ -182,4 +182,5 @@ def test_beyond_seed_quick(base):
     b = beyond_seed.mass_budget(case, obj, budgets_t=(6.0, 24.0), rows=(1,), population=12, generations=4)
     for (m, x), r in b.items():
         assert r["mass_t"] <= x + 1e-9
+    assert b[1, 24.0]["IL"] >= b[1, 6.0]["IL"]  # a larger budget buys at least what a smaller one does
     assert beyond_seed.report_lines(a, b, None)

@@ -107,13 +107,27 @@ def multi_row(case, obj, rows=(1, 2, 3), *, population=None, generations=None, p
 
 def mass_budget(case, obj, budgets_t=BUDGETS_T, rows=(1, 2), *, population=None, generations=None,
                 progress=None) -> dict:
-    """(b) the absorber mass as a variable under a total-mass budget: {(M, B [t]): solve(...)}."""
+    """(b) the absorber mass as a variable under a total-mass budget: {(M, B [t]): solve(...)}.
+
+    The mass lattice of each budget is its own (20 values up to B/(15 M)), so the design spaces of two budgets
+    are not nested and a GA can end lower at a larger budget than at a smaller one. What a budget buys is the
+    best design found at that budget or any smaller one (all of them affordable): each entry is the better of
+    its own optimum (``IL_own``) and the best entry of the smaller budgets (``from_budget_t`` says which), so
+    the curve is monotone by what it means, not by smoothing."""
     out = {}
     for m in rows:
-        for b in budgets_t:
+        best = None
+        for b in sorted(budgets_t):
             c = case.with_(design=replace(case.design, rows=m, mass_budget=1e3 * b),
                            ga=_ga(case, population, generations))
-            out[m, b] = solve(c, obj, progress, f"budget {b:g} t, {m} row(s)")
+            r = solve(c, obj, progress, f"budget {b:g} t, {m} row(s)")
+            r["IL_own"], r["from_budget_t"] = r["IL"], b
+            if best is not None and best["IL"] > r["IL"]:
+                r = {**best, "IL_own": r["IL"], "IL_ga": r["IL_ga"], "evaluations": r["evaluations"]}
+                if progress:
+                    progress(f"budget {b:g} t, {m} row(s): the {r['from_budget_t']:g} t design is better "
+                             f"({r['IL']:.2f} dB against {r['IL_own']:.2f} dB) and affordable: kept")
+            out[m, b] = best = r
     return out
 
 
@@ -127,15 +141,21 @@ def report_lines(a: dict, b: dict, sp: dict | None) -> list[str]:
         ms = sorted(a)
         L.append(f"   => {ms[-1]} rows give {a[ms[-1]]['IL'] - a[ms[0]]['IL']:+.2f} dB over {ms[0]} "
                  f"for {a[ms[-1]]['mass_t'] / a[ms[0]]['mass_t']:.0f} x the mass")
-    L.append("== (b) best IL [dB] against the total absorber mass B (mass per absorber a variable, 20 values up to "
-             "B / (15 M))")
+    L.append("== (b) best IL [dB] within a total absorber mass B (mass per absorber a variable, 20 values up to "
+             "B / (15 M)); in brackets the optimum of B's own lattice where a smaller budget's design is better")
     rows = sorted({m for m, _ in b})
     budgets = sorted({x for _, x in b})
-    L.append("   " + f"{'B [t]':>6s}" + "".join(f"{f'M={m} (GA)':>15s}" for m in rows) + "   m_d of the optima [kg]")
+    L.append("   " + f"{'B [t]':>6s}" + "".join(f"{f'M={m} (own)':>16s}" for m in rows)
+             + "   m_d of the designs [kg] (budget they come from)")
     for x in budgets:
-        L.append("   " + f"{x:6g}" + "".join(f"{b[m, x]['IL']:8.2f} ({b[m, x].get('IL_ga', float('nan')):4.2f})"
-                                          for m in rows) + "   " + ", ".join(
-            "/".join(f"{v['m_d']:.0f}" for v in b[m, x]["values"]) for m in rows))
+        cells = []
+        for m in rows:
+            r = b[m, x]
+            own = r.get("IL_own", r["IL"])
+            cells.append(f"{r['IL']:8.2f}" + (f" ({own:5.2f})" if own < r["IL"] - 5e-3 else " " * 8))
+        L.append("   " + f"{x:6g}" + "".join(cells) + "   " + ", ".join(
+            "/".join(f"{v['m_d']:.0f}" for v in b[m, x]["values"]) + f" ({b[m, x].get('from_budget_t', x):g} t)"
+            for m in rows))
     if sp:
         L.append("== (c) IL over the seed's excitation, profile seeds 1..%d" % len(next(iter(sp.values()))["values"]))
         for k, v in sp.items():
