@@ -28,6 +28,7 @@ from pip_tunnel import checks as chk
 from pip_tunnel.moving_greens import structural_k_window
 from pip_tunnel.lattice import SOIL_PARITY, LatticeGreens, LatticeSpec, lattice_greens
 from pip_tunnel.moving_frame import MovingFrameGrid
+from pip_tunnel.track import kelvin_receptance
 from train import Train
 from train.forces import axle_rail_receptance, wheel_rail_forces
 from train.passby import force_wavenumber_spectrum
@@ -35,7 +36,7 @@ from train.unevenness import moving_frame_psd, profile_spectrum, rail_profiles
 
 from .energy import Strip, strip_weights
 
-__all__ = ["FloorHostCase", "precompute_floor_host", "FRA_MAX_WAVELENGTH"]
+__all__ = ["FloorHostCase", "precompute_floor_host", "rail_tail_at_x0", "FRA_MAX_WAVELENGTH"]
 
 #: upper wavelength limit of the FRA fit, 1000 ft [m] (docs/theory.md §6)
 FRA_MAX_WAVELENGTH = 304.8
@@ -194,7 +195,7 @@ def precompute_floor_host(model, grid: MovingFrameGrid, *, train: Train | None =
     forces, unev = _forces(model, grid, train, lat, excitation, track_class, seed, wmax)
     if progress:
         progress(f"wheel/rail forces ({excitation}): {time.perf_counter() - t0:.0f} s")
-    resp = _antidiagonal_responses(lat, grid, train, forces, ys, excitation, track_class)
+    resp = _antidiagonal_responses(lat, grid, train, forces, ys, excitation, track_class, model.track)
     M = spec.m_max
     omega = grid.domega * np.arange(1, M + 1)
     meta = dict(lat.meta, seconds_total=time.perf_counter() - t0, omega_tilde_max=wmax, k_struct=kst)
@@ -203,7 +204,33 @@ def precompute_floor_host(model, grid: MovingFrameGrid, *, train: Train | None =
                          model, train, unev)
 
 
-def _antidiagonal_responses(lat, grid, train, forces, ys, excitation, track_class):
+def rail_tail_at_x0(track, grid: MovingFrameGrid, g, m, q_max: int, J: int) -> np.ndarray:
+    """The rails' response at x = 0 from the grid rows beyond the structural window, shape (2, M) [m s].
+
+    Beyond |j_p| > J the rails see a rigid floor: on the diagonal the Kelvin receptance
+    :func:`pip_tunnel.track.kelvin_receptance` at the fixed-frame ω_m (the tail :meth:`LatticeGreens.rails_h_tilde`
+    gives the forces), 0 between the rails. It carries the local deflection of each rail under the wheels, which
+    the structural rows alone miss (5-13 % at the contact, tests/test_passby_energy_balance.py).
+
+    Parameters
+    ----------
+    track : pip_tunnel.Track
+    g : ndarray(complex), shape (2, N_k, N_ω̃)  force wavenumber spectra of the two rails on the grid [N s]
+    m : ndarray(int), shape (M,)  fixed-frame indices ω_m = mΔω̃
+    q_max : int  the force band |j_q| ≤ q_max;  J : int  the structural rows |j_p| ≤ J
+    """
+    n = grid.n
+    jt = grid.j[np.abs(grid.j) > J]
+    q = m[:, None] - jt[None, :]
+    valid = np.abs(q) <= q_max
+    qi = np.clip(q + n // 2, 0, n - 1)
+    pi = jt + n // 2
+    kel = kelvin_receptance(track.rail, track.fastener, grid.k[pi][None, :], grid.domega * m[:, None].astype(float))
+    scale = grid.dk / (2.0 * math.pi)
+    return np.stack([np.sum(np.where(valid, kel * g[r][pi[None, :], qi], 0.0), axis=1) for r in range(2)]) * scale
+
+
+def _antidiagonal_responses(lat, grid, train, forces, ys, excitation, track_class, track):
     """a(m, p) of floor points, strip and rails for m = 1..M (module docstring)."""
     sp = lat.spec
     n = grid.n
@@ -234,6 +261,7 @@ def _antidiagonal_responses(lat, grid, train, forces, ys, excitation, track_clas
         for rr in range(2):
             acc = sum(lat.struct[lat.struct_index(f"rail{rr + 1}", r)][ap[None, :], m[:, None]] * gm[r] for r in range(2))
             rails[e, rr] = acc.sum(axis=1)
+        rails[e] += rail_tail_at_x0(track, grid, g, m, Q, J)
         if J_s >= 0:
             par = np.where(ps[None, None, :] < 0, SOIL_PARITY[:, None, None], 1)   # (6, 1, 2J_s+1)
             for r in range(2):

@@ -25,6 +25,7 @@ from train.passby import force_wavenumber_spectrum
 
 from .absorber import as_layout, layout_arrays
 from .coupling import couple, dynamic_stiffness
+from .floor_host import rail_tail_at_x0
 
 __all__ = ["StrongCoupling", "strong_coupling"]
 
@@ -88,6 +89,7 @@ def _responses(c, forces, iy, xd, train):
         z0[:, a] = acc @ np.exp(-1j * c.k * x)
     rails = np.stack([sum(lat.struct[lat.struct_index(f"rail{rr + 1}", r)][ap[None, :], m[:, None]] * gm[r]
                           for r in range(2)).sum(axis=1) for rr in range(2)])
+    rails = rails + rail_tail_at_x0(c.model.track, g, gfull, m, lat.spec.q_max, J)
     ps = np.arange(-Js, Js + 1)
     sel = slice(J - Js, J + Js + 1)
     from pip_tunnel.lattice import SOIL_PARITY

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 import os
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -172,14 +173,37 @@ class MovingFrameGreens:
                 out[i, j][:, self.q] = full
         return out
 
+    def rail_tail(self):
+        """(Rail, Fastener) of the model, for the rigid-floor receptance of the rails beyond the structural window
+        (:meth:`rails_h_tilde`); None for Green's functions saved without them."""
+        t = self.meta.get("rail_tail")
+        if not t:
+            return None
+        from .track import Fastener, Rail
+
+        return Rail(**t["rail"]), Fastener(**t["fastener"])
+
     def passby_blocks(self, receivers, component: int | None = None):
         """Blocks for :func:`train.passby`: per receiver (H̃ for loads on rail 1, rail 2 (2, n_k, N), k_start).
 
-        Structural receivers use the structural window, soil receivers (with ``component`` 0-5 of
-        (u_r, u_θ, u_x, t_r, t_θ, t_x)) the soil window; both windows are contiguous in k.
+        The rails use the whole k axis: the structural window plus, beyond it, the rigid-floor (Kelvin)
+        receptance that :meth:`rails_h_tilde` gives the forces, so that the rail response holds the local
+        deflection under each wheel (high wavenumbers). Other structural receivers (floor points) use the
+        structural window (beyond it the floor is rigid for the rails' loads); soil receivers (with ``component``
+        0-5 of (u_r, u_θ, u_x, t_r, t_θ, t_x)) the soil window; every window is contiguous in k.
         """
+        rails = None
         for rec in receivers:
             lab = label_str(rec)
+            if lab in ("rail1", "rail2") and lab in self.structural_receivers and self.rail_tail() is not None:
+                if rails is None:
+                    rails = self.rails_h_tilde(*self.rail_tail())
+                yield rails[("rail1", "rail2").index(lab)], 0
+                continue
+            if lab in ("rail1", "rail2") and lab in self.structural_receivers:
+                warnings.warn(f"{lab}: these Green's functions carry no rail and fastener parameters (saved by an "
+                              "older version): the rail response misses the wavenumbers beyond the structural "
+                              "window (the local deflection under the wheels); recompute them", stacklevel=3)
             if lab in self.structural_receivers:
                 block = np.stack([self.structural_block(rec, r) for r in ("rail1", "rail2")])
                 p0 = int(self.p_struct[0])
@@ -225,6 +249,16 @@ class MovingFrameGreens:
         from ._greens_io import load_greens
 
         return load_greens(cls, path, mmap=mmap, verify=verify)
+
+
+def _rail_tail_meta(model) -> dict | None:
+    """The rail and fastener parameters (JSON values) for :meth:`MovingFrameGreens.rail_tail`."""
+    track = getattr(model, "track", None)
+    if track is None:
+        return None
+    r, f = track.rail, track.fastener
+    return {"rail": {name: float(getattr(r, name)) for name in ("young", "density", "area", "inertia")},
+            "fastener": {name: float(getattr(f, name)) for name in ("stiffness", "damping")}}
 
 
 def _physical_memory() -> float:
@@ -513,5 +547,6 @@ def moving_frame_greens(
         soil_lines,
         soil_loads,
         {"omega_tilde_max": win.wmax, "k_max": win.kstr, "k_quasi_static": win.K_qs, "tol": tol, "points": total,
-         "seconds": time.perf_counter() - t0, "dtype": str(np.dtype(dtype)), "fingerprint": fp},
+         "seconds": time.perf_counter() - t0, "dtype": str(np.dtype(dtype)), "fingerprint": fp,
+         "rail_tail": _rail_tail_meta(model)},
     )

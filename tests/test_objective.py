@@ -71,3 +71,40 @@ def test_layouts_off_the_kernel_grid_are_refused(quick_objective):
         quick_objective.energy(AbsorberRow(Absorber(800.0, 31.0, 2e4), y=-2.45, spacing=4.5, count=15))
     with pytest.raises(ValueError, match="multiples of"):
         quick_objective.energy(AbsorberRow(Absorber(800.0, 31.0, 2e4), y=-2.95, spacing=4.3, count=15))
+
+
+@pytest.mark.validation
+def test_floor_host_rails_equal_the_pass_by_pipeline(quick_realisation):
+    """The floor host's rail response at x = 0 (lattice rows, anti-diagonal sums and the rigid-floor Kelvin tail
+    beyond the structural window, dva_coupling.floor_host) equals the pass-by pipeline's on the moving-frame
+    Green's functions (train.pipeline.passby_responses: H̃ on the (k, ω̃) grid, its own windows), for the same
+    wheel/rail forces: two implementations of seed Eq. 8 at the fixed-frame ω_m. Compared for f_m ≤ 2.5 Hz
+    (m ≤ 16): the pipeline's spectrum is the DFT of a history sampled at Δt = 1/80 s, and the rails' high-k tail
+    (the deflection bowl, k up to ~10 rad/m, ω̃ + kv beyond π/Δt) aliases into the upper bins (5-8 % near 35 Hz
+    on this grid, `aliased_fraction` 0.8 %); below m = 16 no alias partner j_p + j_q = m − N lies in the band,
+    so there the two must agree to the windows' tolerance (measured 7e-5). Without the Kelvin tail a sum over a
+    structural window misses the local deflection under the wheels (asserted: beyond the pipeline's window the
+    tail's share is > 1e-2 of the response; the pipeline's rail outputs once stopped at that window)."""
+    import warnings
+
+    from dva_coupling.floor_host import rail_tail_at_x0
+    from train.passby import force_wavenumber_spectrum
+    from train.pipeline import passby_greens, passby_responses
+
+    c = quick_realisation.case
+    g = c.grid
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        mg = passby_greens(c.model, g, f_max=c.meta["omega_tilde_max"] / (2 * math.pi * (1 + g.speed / c.model.soil.s_speed)))
+        pc = passby_responses(mg, c.forces[0], c.train, x=0.0, soil_components=())
+    m = np.arange(1, 17)
+    cols = np.array([np.flatnonzero(g.j == mm)[0] for mm in m])
+    ref = pc.structural.response_spectrum[[pc.structural_index("rail1"), pc.structural_index("rail2")]][:, cols]
+    ours = c.rail_resp[0][:, : m.size]
+    assert np.max(np.abs(ours - ref)) <= 1e-3 * np.max(np.abs(ref))
+    # the pipeline's structural window (rails only, 1.9 rad/m) is much narrower than the lattice's (floor points
+    # too: the whole grid here): beyond it the pipeline's rails are the Kelvin tail, which matters
+    J_pipe = int(np.max(np.abs(g.j[mg.p_struct])))
+    gfull = force_wavenumber_spectrum(c.forces[0], np.asarray(c.train.axle_positions, float), g)
+    tail = rail_tail_at_x0(c.model.track, g, gfull, m, c.lattice.spec.q_max, J_pipe)
+    assert np.max(np.abs(tail)) > 1e-2 * np.max(np.abs(ref))

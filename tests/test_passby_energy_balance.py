@@ -47,14 +47,15 @@ What is computed
   Δt Σ f(t_n) v(t_n) of the histories (``grid.history``); the contact displacement equals
   ``train.forces.axle_rail_receptance`` × F (the package's moving-frame receptance of seed Eq. 5); and the contact
   velocity of the leading axle at t_j equals the package's rail velocity (``passby_responses(x = v t_j)``) at that
-  instant (to 1e-9, on the structural k window, see below), which checks the factor i(ω̃ + kv), i.e. the sign of
+  instant (to 1e-9, on the whole k axis), which checks the factor i(ω̃ + kv), i.e. the sign of
   the convective term, independently; the moving-frame derivative iω̃ misses it by ~12 %.
 
-Found on the way (not needed for the balance): ``MovingFrameGreens.passby_blocks`` gives the rail receivers only the
-structural window |k| ≤ k_max (1.885 rad/m here), without the rigid-floor Kelvin tail that ``rails_h_tilde`` adds
-for the forces, so the rail histories of ``passby_responses`` lack that tail: peak errors of 7-9 % in the rail
-displacement and velocity at x = 0 (also with the seed's damping), 5-13 % at the contact. The tail is real-valued in
-the lossless model, so E_in is the same with or without it (5e-15); the soil and floor outputs are not affected.
+Found on the way and fixed: ``MovingFrameGreens.passby_blocks`` gave the rail receivers only the structural window
+|k| ≤ k_max (1.885 rad/m here), without the rigid-floor Kelvin tail that ``rails_h_tilde`` adds for the forces, so
+the rail histories of ``passby_responses`` lacked that tail: peak errors of 7-9 % in the rail displacement and
+velocity at x = 0 (also with the seed's damping), 5-13 % at the contact. The comparison of the package's rail
+velocity with the contact velocity below now holds on the whole k axis. The tail is real-valued in the lossless
+model, so E_in is the same with or without it (5e-15); the soil and floor outputs are not affected.
 
 Measured (this grid, 48 angles; ~50 s for both bins on one shared core)
 -----------------------------------------------------------------------
@@ -217,18 +218,19 @@ def test_passby_energy_balance_undamped(greens, h_rails, f_hz):
     ref = np.einsum("wab,bw->aw", hr, forces[:, :, [iq, iqm]].reshape(-1, 2))
     np.testing.assert_allclose(disp[:, :, [iq, iqm]].reshape(-1, 2), ref, rtol=0, atol=1e-10 * np.abs(ref).max())
     #  - material velocity: the leading axle (x̃ = 0) is at x = v t_j at t_j, so the package's rail velocity in the
-    #    section x = v t_j at t_j is the contact velocity. passby_responses sums the rails over the structural
-    #    window |k| ≤ k_max only (passby_blocks drops the rigid-floor Kelvin tail that rails_h_tilde adds for the
-    #    forces), so the comparison is with the same sum on that window: it checks the factor i(ω̃ + kv) and the
-    #    phases to rounding. (With the tail the contact velocity differs by ~10 %; the tail is real-valued in the
-    #    lossless model and puts no energy in, to 5e-15: asserted below.)
+    #    section x = v t_j at t_j is the contact velocity, on the whole k axis (structural window + the rigid-floor
+    #    Kelvin tail that rails_h_tilde gives the forces): it checks the factor i(ω̃ + kv), the phases and that the
+    #    rail outputs of passby_responses carry the same tail as the forces (they once stopped at the structural
+    #    window, |k| ≤ k_max: 5-13 % off at the contact). The tail puts no energy in here (it is real-valued in the
+    #    lossless model): the input without it equals E_in to 1e-9.
     win = np.zeros_like(h_rails)
     win[:, :, greens.p_struct] = h_rails[:, :, greens.p_struct]
     _, vel_win = _contact_spectra(win, forces, axles)
     assert abs(_energy_in(forces, vel_win) / e_in - 1) < 1e-9
     lead = int(np.flatnonzero(axles == 0.0)[0])
-    vc = np.real(GRID.history(vel_win[:, lead]))  # (2, N)
-    vc_wrong = np.real(GRID.history(_contact_spectra(win, forces, axles, fixed_frame=False)[1][:, lead]))
+    vc = np.real(GRID.history(vel[:, lead]))  # (2, N)
+    vc_win = np.real(GRID.history(vel_win[:, lead]))
+    vc_wrong = np.real(GRID.history(_contact_spectra(h_rails, forces, axles, fixed_frame=False)[1][:, lead]))
     scale = np.abs(vc).max()
     for jt in (0, 3, 37):
         it = int(np.flatnonzero(GRID.j == jt)[0])
@@ -236,6 +238,7 @@ def test_passby_energy_balance_undamped(greens, h_rails, f_hz):
         v_pkg = case.structural.velocity[[case.structural_index("rail1"), case.structural_index("rail2")], it]
         np.testing.assert_allclose(v_pkg, vc[:, it], rtol=0, atol=1e-9 * scale)
         assert np.max(np.abs(v_pkg - vc_wrong[:, it])) > 1e-2 * scale  # the moving-frame derivative is not it
+    assert np.max(np.abs(vc - vc_win)) > 1e-2 * scale  # the tail matters for the rail response (not the energy)
 
     # the wrong (moving-frame) velocity changes the input by far more than the tolerance
     e_wrong = _energy_in(forces, _contact_spectra(h_rails, forces, axles, fixed_frame=False)[1])
