@@ -356,8 +356,9 @@ def _axis_values(path, key: str, spec) -> tuple:
     return tuple(spec)
 
 
-def _coerce(path, key: str, values: tuple, like, what: str = "axis") -> tuple:
-    """Values of the type of the base value ``like`` (int -> float for float keys)."""
+def _coerce(path, key: str, values: tuple, like, what: str = "axis", distinct: bool = True) -> tuple:
+    """Values of the type of the base value ``like`` (int -> float for float keys); ``distinct``: no value twice
+    (a product axis; a zipped axis may repeat values, its points may not)."""
     def bad(v, kind):
         return _err(path, f"{what} {key!r}: value {v!r} is not {kind} (the base case has {like!r})")
     out = []
@@ -383,7 +384,7 @@ def _coerce(path, key: str, values: tuple, like, what: str = "axis") -> tuple:
                     raise bad(v, "a list of numbers")
                 v = [float(x) for x in v]
         out.append(v)
-    if len(set(map(repr, out))) != len(out):
+    if distinct and len(set(map(repr, out))) != len(out):
         raise _err(path, f"axis {key!r} repeats a value: {list(values)}")
     return tuple(out)
 
@@ -526,7 +527,7 @@ def load_study(path, hooks: Hooks | None = None) -> Study:
         like = layout_t[key[7:]] if key.startswith("layout.") else flat[key]
         if key.startswith("layout."):
             like = float(like) if key != "layout.count" else int(like)
-        vals = _coerce(path, key, _axis_values(path, key, spec), like)
+        vals = _coerce(path, key, _axis_values(path, key, spec), like, distinct=combine == "product")
         axes.append(Axis(key, vals, axis_unit(key, cases)))
     if combine == "zip" and len({len(a.values) for a in axes}) > 1:
         raise _err(path, "combine = \"zip\" needs axes of equal length, got "
@@ -535,6 +536,9 @@ def load_study(path, hooks: Hooks | None = None) -> Study:
 
     combos = (list(itertools.product(*[a.values for a in axes])) if combine == "product"
               else list(zip(*[a.values for a in axes])))
+    if len(set(map(repr, combos))) != len(combos):
+        raise _err(path, "combine = \"zip\" gives the same point twice: " + ", ".join(
+            f"{a.key} = {list(a.values)}" for a in axes))
     rules = {**STAGE_RULES, **getattr(cases, "STAGE_RULES", {})}
     stage_of = {a.key: _stage(a.key, rules) for a in axes}
     seeds = _seeds(seed, len(combos), seeds_mode)

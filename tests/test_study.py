@@ -320,6 +320,9 @@ def test_results_as_netcdf(tmp_path, counter):
     ('"soil" = [1.0]', {}, "'soil' is a table"),
     ('"run.speed_m_per_s" = {start = 10.0, stop = 20.0}', {}, "a range is {start"),
     ('"soil.young_modulus_Pa" = ["soft"]', {}, "is not a number"),
+    ('"soil.young_modulus_Pa" = [1.0e8, 1.0e8]', {}, "repeats a value"),
+    ('"soil.young_modulus_Pa" = [1.0e8, 1.0e8]\n"run.speed_m_per_s" = [15.0, 15.0]', {"combine": "zip"},
+     "gives the same point twice"),
 ])
 def test_malformed_study_files_exit_2_with_one_clear_error(tmp_path, capsys, monkeypatch, axes, extra, message):
     monkeypatch.setenv("TUNNELVIB_CASE_MODULE", HOOKS.case_module)
@@ -329,6 +332,15 @@ def test_malformed_study_files_exit_2_with_one_clear_error(tmp_path, capsys, mon
     assert main(["study", str(s), "--out", str(tmp_path / "out"), "--dry-run"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0] and str(s) in err[0]
+
+
+def test_a_zipped_axis_may_repeat_values_when_the_points_differ(tmp_path):
+    """Zipped axes describe cases one by one (e.g. the seed's four: hard, hard, soft, soft soil at 20, 25, 20,
+    25 m/s): a value may repeat along one axis as long as no two points are the same."""
+    s = study_file(tmp_path, '"soil.young_modulus_Pa" = [1.0e8, 1.0e8, 2.0e8]\n"run.speed_m_per_s" = [15.0, 20.0, 15.0]',
+                   combine="zip")
+    st = load_study(s, HOOKS)
+    assert len(st.points) == 3 and len(st.groups("greens")) == 3
 
 
 def test_an_invalid_case_value_exits_2_naming_the_key(tmp_path, capsys, monkeypatch):
