@@ -47,6 +47,8 @@ QUICK = {"n": 512, "dt": 1.0 / 80.0, "f_max": 35.0, "floor_points": SEED_FLOOR_P
 READINGS = ("corrected", "lattice_sum", "K_d", "no_1_over_v")
 #: geometries kept in the per-geometry cache (each ~10 MB for 15 absorbers on the seed grid)
 GEOMETRY_CACHE = 96
+#: (floor point, x) entries of the expected excitation's cross-spectra E[z⁰ s⁰ᴴ] kept (~1.4 MB each on the seed grid)
+CROSS_CACHE = 512
 
 
 class EnergyObjective:
@@ -108,7 +110,7 @@ class EnergyObjective:
         c = self.case
         self._c = c.c                                        # (M, n_θ)
         self._geo = OrderedDict()
-        self._zcache, self._czz = {}, {}
+        self._zcache, self._czz, self._rcache = {}, {}, OrderedDict()
         # the strip without absorbers: s⁰ (realisation) and c0 (both), per frequency
         s = c.strip_resp                                     # (n_exc, n_θ, 6, M, n_ps)
         if excitation == "realisation":
@@ -178,6 +180,50 @@ class EnergyObjective:
             self._zcache[key] = self.case.floor_resp[:, iy] @ ph.astype(np.complex64)
         return self._zcache[key]
 
+    def _zs_cross(self, iy, xs):
+        """E[z⁰(x, floor point iy) s⁰ᴴ] per frequency for each x in ``xs``, (M, n_x, 6 n_θ) (expected
+        excitation): the sum over bins p and excitations e of weight · z⁰ · conj(s⁰), z⁰ per bin = floor_resp
+        e^{−ik_p x}. LRU-cached per (iy, x); the missing x of one call are computed together, one batched
+        (n_x × n_ps) @ (n_ps × 6 n_θ) product per (e, m)."""
+        keys = [(int(iy), round(float(x), 9)) for x in xs]
+        miss = sorted({k[1] for k in keys if k not in self._rcache})
+        if miss:
+            c = self.case
+            J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
+            sl = slice(J - Js, J + Js + 1)
+            cw = np.conj(c.weight[:, :, sl] * c.floor_resp[:, iy, :, sl])                       # (n_exc, M, n_ps)
+            ph = np.exp(1j * np.outer(miss, c.k[sl]))                                          # (n_x, n_ps)
+            lhs = (cw[:, :, None, :] * ph[None, None]).astype(np.complex64)                     # (n_exc, M, n_x, n_ps)
+            # Σ_p wz conj(s) = conj(Σ_p conj(wz) s)
+            r = np.conj(np.sum(lhs @ self._strip_T, axis=0)).astype(complex)                    # (M, n_x, 6 n_θ)
+            for j, x in enumerate(miss):
+                self._rcache[(int(iy), x)] = r[:, j]
+        out = []
+        for k in keys:
+            self._rcache.move_to_end(k)
+            out.append(self._rcache[k])
+        while len(self._rcache) > CROSS_CACHE:
+            self._rcache.popitem(last=False)
+        return np.stack(out, axis=1)
+
+    def _czz_prefetch(self, iy, xd):
+        """Fill the C_zz cache for every (floor point pair, separation) of a geometry not yet in it: per pair,
+        Σ_e weight · z_a conj(z_b) once (M, 2J + 1), then one matrix product with the phases of all its new
+        separations (instead of one sum over (e, m, p) per separation)."""
+        todo = {}
+        for a in range(xd.size):
+            for b in range(xd.size):
+                d = round(float(xd[a] - xd[b]), 9)
+                if (iy[a], iy[b], d) not in self._czz:
+                    todo.setdefault((int(iy[a]), int(iy[b])), set()).add(d)
+        c = self.case
+        for (ia, ib), ds in todo.items():
+            ds = sorted(ds)
+            q = np.sum(c.weight * (c.floor_resp[:, ia] * np.conj(c.floor_resp[:, ib])), axis=0)   # (M, 2J + 1)
+            vals = q @ np.exp(-1j * np.outer(c.k, ds))                                           # (M, n_d)
+            for j, d in enumerate(ds):
+                self._czz[(ia, ib, d)] = vals[:, j]
+
     def _czz_sep(self, ia, ib, d):
         """C_zz between floor points ia, ib at separation d = x_a − x_b: (M,) (expected excitation)."""
         key = (ia, ib, round(float(d), 9))
@@ -223,21 +269,19 @@ class EnergyObjective:
             geo["b"] = np.ascontiguousarray(np.einsum("mtca,mtc->ma", np.conj(WA), s0))
         else:
             n_a = xd.size
+            self._czz_prefetch(iy, xd)
             czz = np.empty((M, n_a, n_a), complex)
             for a in range(n_a):
                 for b in range(n_a):
                     czz[:, a, b] = zs**2 * self._czz_sep(iy[a], iy[b], xd[a] - xd[b])
             geo["czz"] = czz
-            # X = E[z⁰ s⁰ᴴ] W A: z⁰ per bin = floor_resp e^{−ik x_d}; s⁰ per bin = strip_resp
-            J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
-            kk = c.k[J - Js: J + Js + 1]
-            X = np.zeros((M, n_a, n_a), complex)
-            # (n_exc, M, n_ps, 6 n_θ) @ (M, 6 n_θ, n_a): one batched matrix product per (excitation, frequency)
-            sW = np.conj(self._strip_T) @ WA.reshape(M, -1, n_a).astype(np.complex64)[None]   # (n_exc, M, n_ps, n_a)
-            for a in range(n_a):
-                za = c.floor_resp[:, iy[a], :, J - Js: J + Js + 1] * np.exp(-1j * kk * xd[a]).astype(np.complex64)
-                X[:, a, :] = np.einsum("emp,emp,empb->mb", c.weight[:, :, J - Js: J + Js + 1], za, sW)
-            geo["X"] = zs * X
+            # X = E[z⁰ s⁰ᴴ] W A, with E[z⁰_a s⁰ᴴ] (M, 6 n_θ) a function of the absorber's (floor point, x) only:
+            # cached per (iy, x), so that a new geometry mostly reuses the positions earlier ones had
+            R = np.empty((M, n_a, WA.shape[1] * WA.shape[2]), complex)                 # (M, n_a, 6 n_θ)
+            for i in np.unique(iy):
+                sel = np.flatnonzero(iy == i)
+                R[:, sel] = self._zs_cross(i, xd[sel])
+            geo["X"] = zs * (R @ WA.reshape(M, -1, n_a))
         self._geo[key] = geo
         while len(self._geo) > GEOMETRY_CACHE:
             self._geo.popitem(last=False)
@@ -481,7 +525,7 @@ def load_objective(path, *, mmap: bool = True, verify: bool = False) -> EnergyOb
         raise StorageError(f"{path}: objectives with reading 'lattice_sum' are not saved with their naive kernels")
     obj.case, obj._c, obj._c0 = case, np.asarray(a["c"]), np.asarray(a["c0"])
     obj._s0 = np.asarray(a["s0"]) if "s0" in a else None
-    obj._geo, obj._zcache, obj._czz, obj._pool = OrderedDict(), {}, {}, None
+    obj._geo, obj._zcache, obj._czz, obj._rcache, obj._pool = OrderedDict(), {}, {}, OrderedDict(), None
     if obj.excitation == "expected":
         s = case.strip_resp
         n_exc, n_t, _, M, n_ps = s.shape
