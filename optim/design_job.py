@@ -165,9 +165,11 @@ def run_ga(case, problem, objective, *, path=None, workers=0, checkpoint=None, f
         if progress is None:
             return
         el = time.perf_counter() - t0
-        eta = el / max(gen, 1) * (g.generations - gen) if gen else float("nan")
+        # mean time per generation so far: early generations meet new geometries (their tables are built then
+        # cached), so the estimate errs long and shortens as the GA converges
+        eta = f"{el / gen * (g.generations - gen):.0f} s" if gen else "after generation 1"
         il = 10 * math.log10(e0 / f) if np.isfinite(f) and f > 0 else float("nan")
-        progress(f"GA generation {gen}/{g.generations}: best IL {il:.2f} dB, {el:.0f} s, ETA {eta:.0f} s")
+        progress(f"GA generation {gen}/{g.generations}: best IL {il:.2f} dB, {el:.0f} s, ETA {eta}")
 
     if fresh and checkpoint is not None and Path(checkpoint).exists():
         Path(checkpoint).unlink()

@@ -78,10 +78,12 @@ STAGE_RULES = {
     "ga": "objective", "layout": "objective", "name": "objective",
 }
 #: cost model of ``--dry-run`` and of the ETA before the first point finishes [s]: per point of each kind
-#: on top of its Green's-function set (placeholders until measured on the real evaluator)
-POINT_SECONDS = {"layout": 5.0, "design": 600.0}
-#: default wall time of one Green's-function set [s]: H25 on the 2048 × 2048 grid, 2 cores (README)
-GREENS_SECONDS = 45.0
+#: on top of its Green's-function set, measured on the seed's full grids on 2 cores (benchmarks/bench_case.py:
+#: H25, expected energy, GA 50 × 150 125 s + final pass-by and files 40 s; a fixed layout < 1 s)
+POINT_SECONDS = {"layout": 5.0, "design": 165.0}
+#: wall time of one Green's-function set (lattice and forces) of a hard-soil case on the full 2048 × 2048 grid,
+#: 2 cores [s] (benchmarks/bench_objective.py: H20 79 s, H25 84 s; soft soil S20 125 s, S25 128 s)
+GREENS_SECONDS = 85.0
 _ALLOWED_TOP = ("base", "base_file", "quick", "study", "case", "axes", "layout")
 _ALLOWED_STUDY = ("kind", "combine", "seed", "seeds", "cache_limit_GB", "cache_dir")
 _KINDS = ("layout", "design")
@@ -146,13 +148,17 @@ class Hooks:
 
 
 def estimate_seconds(case) -> float:
-    """Default cost hook: wall time of one Green's-function set of ``case`` [s].
+    """Default cost hook: wall time of one Green's-function set of ``case`` [s] on 2 cores.
 
-    Returns :data:`GREENS_SECONDS` (45 s, H25 on the full 2048 × 2048 grid on 2 cores) for every case; the
-    lead replaces it (``Hooks.estimate``) by a model of the grid size once measured. The study's ETA is
-    rescaled by the times measured as points finish.
+    A model of the measured times (:data:`GREENS_SECONDS`): 15 s of fixed cost plus the lattice, which grows
+    with the grid's N² (the k rows and the fixed-frame columns both grow with N), 1.6 times more in soils with a
+    shear-wave speed below 100 m/s (wider soil windows). Full grid: 85 s hard, 127 s soft; quick grid about 20 s
+    (measured 13-20 s). The study's ETA is rescaled by the times measured as points finish.
     """
-    return GREENS_SECONDS
+    n = float(getattr(case, "grid_n", 2048))
+    soil = getattr(getattr(case, "model", None), "soil", None)
+    soft = 1.6 if soil is not None and getattr(soil, "s_speed", 1e9) < 100.0 else 1.0
+    return 15.0 + (GREENS_SECONDS - 15.0) * (n / 2048.0) ** 2 * soft
 
 
 @dataclass(frozen=True)

@@ -77,3 +77,15 @@ def test_h25_tuning_runs_in_quick_form_and_the_seed_tuning_point_equals_a_direct
     seed_row = {"y_d": -2.45, "l_d": 4.5, "f_d": 28.83, "c_d": 27070.0, "m_d": 800.0, "count": 15}
     direct = evaluate_point(case, "layout", seed_row, None, cache_root=tmp_path / "h25" / "cache")
     assert direct["insertion_loss_dB"] == pytest.approx(centre[0]["insertion_loss_dB"], rel=1e-9, abs=1e-12)
+
+
+def test_seed_cases_design_parses_to_the_four_seed_cases():
+    """The zipped axes of examples/seed_cases_design.toml give exactly the seed's four cases (soil of seed 003
+    Table 1 and the speeds), each with its own Green's functions."""
+    from optim.case import Case
+
+    s = load_study(ROOT / "examples" / "seed_cases_design.toml", Hooks())
+    assert s.kind == "design" and len(s.points) == 4 and len(s.groups("greens")) == 4
+    for p, name in zip(s.points, ("H20", "H25", "S20", "S25")):
+        ref = Case.preset(name)
+        assert p.case.model == ref.model and p.case.speed == ref.speed
