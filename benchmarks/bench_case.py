@@ -25,7 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _child import emit, run_child  # noqa: E402  (the benchmarks folder is not a package)
+from _common import emit, run_child  # noqa: E402  (the benchmarks folder is not a package)
 
 #: budget of a whole case from a cold start [s] (docs/design.md §5)
 BUDGET_S = {"H20": 180.0, "H25": 180.0, "S20": 300.0, "S25": 300.0}

@@ -33,20 +33,11 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _child import emit, run_child  # noqa: E402  (the benchmarks folder is not a package)
+from _common import best, emit, run_child  # noqa: E402  (the benchmarks folder is not a package)
 
 BUDGET = {"eval_ms": 2.0, "population_ms": 50.0, "precompute_s": 90.0, "memory_GB": 6.0}
 SEED_ROWS = {"H20": (3.55, 7.5, 31.52, 14.09e3), "H25": (-2.45, 4.5, 28.83, 27.07e3),
              "S20": (1.05, 7.0, 31.17, 20.65e3), "S25": (-3.45, 6.0, 31.6, 27.76e3)}
-
-
-def best(f, repeat):
-    t = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        t.append(time.perf_counter() - t0)
-    return min(t)
 
 
 def twins(M: int, n_a: int, repeat: int) -> dict:

@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import best  # noqa: E402  (the benchmarks folder is not a package)
 
 from pip_tunnel.presets import SEED_FASTENER, SEED_RAIL  # noqa: E402
 from tests.naive_passby import naive_antidiagonal  # noqa: E402
@@ -23,15 +25,6 @@ from train.moving_load import MovingFrameGrid, kelvin_track_receptance  # noqa: 
 from train.passby import force_wavenumber_spectrum, passby  # noqa: E402
 from train.unevenness import profile_spectrum, rail_profiles  # noqa: E402
 from train.vehicle import Train  # noqa: E402
-
-
-def best(f, repeat=3):
-    t = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        t.append(time.perf_counter() - t0)
-    return min(t)
 
 
 def main(n_receivers: int = 148) -> None:

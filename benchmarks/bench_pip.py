@@ -15,27 +15,19 @@ Run: ``python benchmarks/bench_pip.py``
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import best as best_of  # noqa: E402  (the benchmarks folder is not a package)
 
 from pip_tunnel.pip import PipTunnel  # noqa: E402
 from pip_tunnel.presets import HARD_SOIL, SEED_TUNNEL  # noqa: E402
 from tests.naive_pip import naive_mode_receptance  # noqa: E402
 
 N_MAX = 40
-
-
-def best_of(f, repeats=3):
-    t = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        f()
-        t.append(time.perf_counter() - t0)
-    return min(t)
 
 
 def main():
@@ -46,7 +38,7 @@ def main():
     t_nb = best_of(lambda: pt.mode_receptance(k, w))
     n_nb = k.size * w.size * (N_MAX + 1)
     ks, ws = k[::4], w[:, ::4]
-    t_np = best_of(lambda: naive_mode_receptance(HARD_SOIL, SEED_TUNNEL, N_MAX, ks, ws), repeats=1)
+    t_np = best_of(lambda: naive_mode_receptance(HARD_SOIL, SEED_TUNNEL, N_MAX, ks, ws), repeat=1)
     n_np = ks.size * ws.size * (N_MAX + 1)
     a = pt.mode_receptance(ks, ws)
     b = naive_mode_receptance(HARD_SOIL, SEED_TUNNEL, N_MAX, ks, ws)

@@ -1,11 +1,21 @@
-"""One case per child process, so that each benchmark row starts cold (imports, numba caches in memory, BLAS).
-
-The child prints one line ``RESULT {json}``; the parent reads the last such line.
+"""Shared by the benchmarks: the best-of-n timer, and one case per child process so that each benchmark row starts
+cold (imports, numba caches in memory, BLAS); a child prints one line ``RESULT {json}``, the parent reads the last.
 """
 from __future__ import annotations
 
 import json
 import subprocess
+import time
+
+
+def best(f, repeat: int = 3) -> float:
+    """Shortest wall time of ``repeat`` calls of ``f()`` [s] (the least disturbed by other load)."""
+    t = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        t.append(time.perf_counter() - t0)
+    return min(t)
 
 
 def emit(result: dict) -> None:
