@@ -47,8 +47,6 @@ QUICK = {"n": 512, "dt": 1.0 / 80.0, "f_max": 35.0, "floor_points": SEED_FLOOR_P
 READINGS = ("corrected", "lattice_sum", "K_d", "no_1_over_v")
 #: geometries kept in the per-geometry cache (each ~10 MB for 15 absorbers on the seed grid)
 GEOMETRY_CACHE = 96
-#: (floor point, x) entries of the expected excitation's cross-spectra E[z⁰ s⁰ᴴ] kept (~1.4 MB each on the seed grid)
-CROSS_CACHE = 512
 
 
 class EnergyObjective:
@@ -110,7 +108,7 @@ class EnergyObjective:
         c = self.case
         self._c = c.c                                        # (M, n_θ)
         self._geo = OrderedDict()
-        self._zcache, self._czz, self._rcache = {}, {}, OrderedDict()
+        self._zcache = {}
         # the strip without absorbers: s⁰ (realisation) and c0 (both), per frequency
         s = c.strip_resp                                     # (n_exc, n_θ, 6, M, n_ps)
         if excitation == "realisation":
@@ -181,57 +179,31 @@ class EnergyObjective:
         return self._zcache[key]
 
     def _zs_cross(self, iy, xs):
-        """E[z⁰(x, floor point iy) s⁰ᴴ] per frequency for each x in ``xs``, (M, n_x, 6 n_θ) (expected
-        excitation): the sum over bins p and excitations e of weight · z⁰ · conj(s⁰), z⁰ per bin = floor_resp
-        e^{−ik_p x}. LRU-cached per (iy, x); the missing x of one call are computed together, one batched
-        (n_x × n_ps) @ (n_ps × 6 n_θ) product per (e, m)."""
-        keys = [(int(iy), round(float(x), 9)) for x in xs]
-        miss = sorted({k[1] for k in keys if k not in self._rcache})
-        if miss:
-            c = self.case
-            J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
-            sl = slice(J - Js, J + Js + 1)
-            cw = np.conj(c.weight[:, :, sl] * c.floor_resp[:, iy, :, sl])                       # (n_exc, M, n_ps)
-            ph = np.exp(1j * np.outer(miss, c.k[sl]))                                          # (n_x, n_ps)
-            lhs = (cw[:, :, None, :] * ph[None, None]).astype(np.complex64)                     # (n_exc, M, n_x, n_ps)
-            # Σ_p wz conj(s) = conj(Σ_p conj(wz) s)
-            r = np.conj(np.sum(lhs @ self._strip_T, axis=0)).astype(complex)                    # (M, n_x, 6 n_θ)
-            for j, x in enumerate(miss):
-                self._rcache[(int(iy), x)] = r[:, j]
-        out = []
-        for k in keys:
-            self._rcache.move_to_end(k)
-            out.append(self._rcache[k])
-        while len(self._rcache) > CROSS_CACHE:
-            self._rcache.popitem(last=False)
-        return np.stack(out, axis=1)
-
-    def _czz_prefetch(self, iy, xd):
-        """Fill the C_zz cache for every (floor point pair, separation) of a geometry not yet in it: per pair,
-        Σ_e weight · z_a conj(z_b) once (M, 2J + 1), then one matrix product with the phases of all its new
-        separations (instead of one sum over (e, m, p) per separation)."""
-        todo = {}
-        for a in range(xd.size):
-            for b in range(xd.size):
-                d = round(float(xd[a] - xd[b]), 9)
-                if (iy[a], iy[b], d) not in self._czz:
-                    todo.setdefault((int(iy[a]), int(iy[b])), set()).add(d)
+        """E[z⁰(x, floor point iy) s⁰ᴴ] per frequency for the positions ``xs`` of one row, (M, n_x, 6 n_θ)
+        (expected excitation): the sum over bins p and excitations e of weight · z⁰ · conj(s⁰), z⁰ per bin =
+        floor_resp e^{−ik_p x}; one batched (n_x × n_ps) @ (n_ps × 6 n_θ) product per (e, m). Computed per row
+        and not shared between geometries: single-precision products depend on the batch, so a value must come
+        from the same batch whatever was evaluated before (a reloaded objective or a pool worker then gives the
+        same energies to the last bit)."""
         c = self.case
-        for (ia, ib), ds in todo.items():
-            ds = sorted(ds)
-            q = np.sum(c.weight * (c.floor_resp[:, ia] * np.conj(c.floor_resp[:, ib])), axis=0)   # (M, 2J + 1)
-            vals = q @ np.exp(-1j * np.outer(c.k, ds))                                           # (M, n_d)
-            for j, d in enumerate(ds):
-                self._czz[(ia, ib, d)] = vals[:, j]
+        J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
+        sl = slice(J - Js, J + Js + 1)
+        cw = np.conj(c.weight[:, :, sl] * c.floor_resp[:, iy, :, sl])                           # (n_exc, M, n_ps)
+        ph = np.exp(1j * np.outer(xs, c.k[sl]))                                                  # (n_x, n_ps)
+        lhs = (cw[:, :, None, :] * ph[None, None]).astype(np.complex64)                          # (n_exc, M, n_x, n_ps)
+        # Σ_p wz conj(s) = conj(Σ_p conj(wz) s)
+        return np.conj(np.sum(lhs @ self._strip_T, axis=0)).astype(complex)
 
-    def _czz_sep(self, ia, ib, d):
-        """C_zz between floor points ia, ib at separation d = x_a − x_b: (M,) (expected excitation)."""
-        key = (ia, ib, round(float(d), 9))
-        if key not in self._czz:
-            c = self.case
-            fa, fb = c.floor_resp[:, ia], c.floor_resp[:, ib]
-            self._czz[key] = np.einsum("emp,emp,emp,p->m", c.weight, fa, np.conj(fb), np.exp(-1j * c.k * d))
-        return self._czz[key]
+    def _czz_rows(self, ia, xa, ib, xb):
+        """C_zz between the absorbers of two rows (floor points ia, ib at positions xa, xb), (M, n_a, n_b): per
+        pair Σ_e weight · z_a conj(z_b) once (M, 2J + 1), then one product with the phases of the rows'
+        distinct separations (per pair of rows, as :meth:`_zs_cross`, for the same reason)."""
+        c = self.case
+        d = np.round(np.subtract.outer(xa, xb), 9)
+        ds, inv = np.unique(d, return_inverse=True)
+        q = np.sum(c.weight * (c.floor_resp[:, ia] * np.conj(c.floor_resp[:, ib])), axis=0)       # (M, 2J + 1)
+        vals = q @ np.exp(-1j * np.outer(c.k, ds))                                               # (M, n_d)
+        return vals[:, inv.reshape(d.shape)]
 
     def _geometry(self, rows):
         key = tuple((r.y, r.spacing, r.count, r.x0) for r in rows)
@@ -269,18 +241,17 @@ class EnergyObjective:
             geo["b"] = np.ascontiguousarray(np.einsum("mtca,mtc->ma", np.conj(WA), s0))
         else:
             n_a = xd.size
-            self._czz_prefetch(iy, xd)
+            bounds = np.cumsum([0] + [r.count for r in rows])
+            row_sl = [slice(bounds[i], bounds[i + 1]) for i in range(len(rows))]
             czz = np.empty((M, n_a, n_a), complex)
-            for a in range(n_a):
-                for b in range(n_a):
-                    czz[:, a, b] = zs**2 * self._czz_sep(iy[a], iy[b], xd[a] - xd[b])
+            for s1 in row_sl:
+                for s2 in row_sl:
+                    czz[:, s1, s2] = zs**2 * self._czz_rows(iy[s1][0], xd[s1], iy[s2][0], xd[s2])
             geo["czz"] = czz
-            # X = E[z⁰ s⁰ᴴ] W A, with E[z⁰_a s⁰ᴴ] (M, 6 n_θ) a function of the absorber's (floor point, x) only:
-            # cached per (iy, x), so that a new geometry mostly reuses the positions earlier ones had
+            # X = E[z⁰ s⁰ᴴ] W A, E[z⁰_a s⁰ᴴ] (M, 6 n_θ) computed for each row's positions in one batch
             R = np.empty((M, n_a, WA.shape[1] * WA.shape[2]), complex)                 # (M, n_a, 6 n_θ)
-            for i in np.unique(iy):
-                sel = np.flatnonzero(iy == i)
-                R[:, sel] = self._zs_cross(i, xd[sel])
+            for sr in row_sl:
+                R[:, sr] = self._zs_cross(iy[sr][0], xd[sr])
             geo["X"] = zs * (R @ WA.reshape(M, -1, n_a))
         self._geo[key] = geo
         while len(self._geo) > GEOMETRY_CACHE:
@@ -525,7 +496,7 @@ def load_objective(path, *, mmap: bool = True, verify: bool = False) -> EnergyOb
         raise StorageError(f"{path}: objectives with reading 'lattice_sum' are not saved with their naive kernels")
     obj.case, obj._c, obj._c0 = case, np.asarray(a["c"]), np.asarray(a["c0"])
     obj._s0 = np.asarray(a["s0"]) if "s0" in a else None
-    obj._geo, obj._zcache, obj._czz, obj._rcache, obj._pool = OrderedDict(), {}, {}, OrderedDict(), None
+    obj._geo, obj._zcache, obj._pool = OrderedDict(), {}, None
     if obj.excitation == "expected":
         s = case.strip_resp
         n_exc, n_t, _, M, n_ps = s.shape

@@ -185,6 +185,21 @@ def _radial_functions(alpha, r):
     return F
 
 
+#: smallest |k_s r| = |ω| r / c_s accepted: the closed form is written with 1/ρω² and its pieces grow like
+#: 1/(μ (k_s r)⁴); below ~1e-35 they and the squares in the rounding estimate overflow the double range (a
+#: frequency of 1e-30 c_s / r, ~1e-28 Hz for a metre in soil, has no physical use)
+_MIN_KS_R = 1e-30
+
+
+def _check_low_frequency(func, soil, omega, r):
+    ks_r = np.abs(omega) * r / soil.s_speed
+    if np.any(ks_r < _MIN_KS_R):
+        i = int(np.argmin(ks_r))
+        raise ValueError(f"{func}.omega = {np.ravel(np.broadcast_to(omega, ks_r.shape))[i]:.3g} rad/s is too small: "
+                         f"|k_s r| = {np.ravel(ks_r)[i]:.3g} < {_MIN_KS_R:g} (allowed |omega| >= {_MIN_KS_R:g} c_s / r), "
+                         "where the 1/(rho omega^2) closed form overflows")
+
+
 def _greens_cartesian(soil, k, omega, y, z, stresses):
     """Validated float arrays in, (G, S or None, cancellation estimate) out; shapes broadcast(...) + tensor."""
     k, omega, y, z = np.broadcast_arrays(k, omega, y, z)
@@ -296,6 +311,7 @@ def fullspace_greens(soil: Soil, k, omega, y, z, *, stresses: bool = False):
             f"{func}: the receiver (y, z) must not coincide with the source (r = hypot(y, z) > 0 m); "
             f"{int(np.count_nonzero(r == 0.0))} receivers are at the origin"
         )
+    _check_low_frequency(func, soil, omega, r)
     G, S, cond = _greens_cartesian(soil, k, omega, y, z, stresses)
     _warn_cancellation(cond, stacklevel=2)
     return (G, S) if stresses else G

@@ -108,3 +108,13 @@ def test_floor_host_rails_equal_the_pass_by_pipeline(quick_realisation):
     gfull = force_wavenumber_spectrum(c.forces[0], np.asarray(c.train.axle_positions, float), g)
     tail = rail_tail_at_x0(c.model.track, g, gfull, m, c.lattice.spec.q_max, J_pipe)
     assert np.max(np.abs(tail)) > 1e-2 * np.max(np.abs(ref))
+
+
+def test_energies_do_not_depend_on_what_was_evaluated_before(quick_objective):
+    """The geometry tables are built per row in fixed batches (single-precision products depend on the batch):
+    a fresh objective that first evaluates other rows gives the same energy to the last bit, as a pool worker or
+    a reloaded objective must for the GA to be deterministic serially and in parallel."""
+    fresh = quick_objective.with_excitation("expected")
+    for y, l in ((-2.95, 1.5), (0.05, 4.5), (-2.95, 8.0)):
+        fresh.energy(AbsorberRow(Absorber(800.0, 31.0, 20e3), y=y, spacing=l, count=15))
+    assert fresh.energy(ROW) == quick_objective.energy(ROW)
