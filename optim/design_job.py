@@ -129,6 +129,9 @@ def objective_for(case, *, cache_root=None, progress=None):
         save_lattice(obj.case.lattice, lpath)
     if path is not None:
         obj.save(path)
+        # evaluate on the saved, memory-mapped arrays, as a resumed run does: the last bits of the energies
+        # depend on the arrays' memory (BLAS kernels), and a resumed run must equal an uninterrupted one exactly
+        obj = load_objective(path)
     return obj, path
 
 
