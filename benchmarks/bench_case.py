@@ -1,7 +1,7 @@
 """Benchmark of a whole seed case through the main job (``tunnelvib run CASE``): time and peak memory per stage.
 
 Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_case.py [--cases H25 ...] [--quick] [--excitation E]
-[--workers W] [--warm] [--out DIR]``.
+[--workers W] [--warm] [--strong-realisations N] [--out DIR]``.
 
 Each case runs :func:`optim.cli.run.design_job` into a fresh folder ``--out``/CASE (its cache removed first,
 so the Green's functions, forces, GA 50 × 150 and the final pass-by are all computed), one case per child
@@ -43,12 +43,15 @@ WARM_BUDGET_S = 30.0
 #: is missing, e.g. the Green's functions of a warm run, is not listed; the time before it goes to the next)
 STAGES = (
     ("Green's functions (lattice)", r"lattice: columns (\d+)/\1,"),
+    ("lattice: write to cache, memory-map", r"Green's functions written to the cache and memory-mapped"),
     ("wheel/rail forces", r"wheel/rail forces"),
     ("objective tables", r"Green's functions and forces: \d+ s$"),
     ("objective: write to cache, memory-map", r"energy objective written to the cache"),
     ("objective: load from cache", r"energy objective .*loaded from the cache"),
     ("GA (geometry tables on first use)", r"GA generation (\d+)/\1:"),
     ("final pass-by", r"final pass-by with and without the optimum: |final pass-by: loaded from the cache"),
+    ("strong-coupling check (issue 20)", r"strong coupling of the optimum over \d+ profile realisations: |"
+                                         r"strong coupling \(\d+ realisations\): loaded from the cache"),
     ("figures and files", None),
 )
 
@@ -101,7 +104,8 @@ def stage_table(lines, samples, total) -> list[dict]:
     return rows
 
 
-def run_one(name: str, *, quick: bool, excitation: str, workers: int, out: Path, warm: bool) -> dict:
+def run_one(name: str, *, quick: bool, excitation: str, workers: int, out: Path, warm: bool,
+            strong: int | None = None) -> dict:
     """The main job of one case in this process; returns the stage table, peak memory [GB] and the result."""
     import resource
 
@@ -126,7 +130,8 @@ def run_one(name: str, *, quick: bool, excitation: str, workers: int, out: Path,
     th.start()
     with open(folder / ("progress_warm.log" if warm else "progress.log"), "w") as fh:
         log = _TimedLog(fh, t0)
-        res = design_job(DesignConfig(case, workers=workers), folder, log=log)
+        extra = {} if strong is None else {"strong_realisations": strong}
+        res = design_job(DesignConfig(case, workers=workers, **extra), folder, log=log)
     total = time.perf_counter() - t0
     done.set()
     th.join()
@@ -136,7 +141,7 @@ def run_one(name: str, *, quick: bool, excitation: str, workers: int, out: Path,
             "total_s": total, "stages": stage_table(log.lines, samples, total), "background": bg,
             "peak_rss_GB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6,
             "IL_dB": s["insertion_loss_dB"], "design": s["design"], "evaluations": s["ga"]["evaluations"],
-            "load_1min": os.getloadavg()[0]}
+            "load_1min": os.getloadavg()[0], "strong_realisations": strong}
 
 
 def _print(r: dict) -> None:
@@ -163,13 +168,15 @@ def main(argv=None) -> int:
     ap.add_argument("--excitation", default="expected", choices=["expected", "realisation"])
     ap.add_argument("--workers", type=int, default=0, help="GA process pool (0: serial, as the default job)")
     ap.add_argument("--warm", action="store_true", help="then rerun each case in its folder (warm cache)")
+    ap.add_argument("--strong-realisations", type=int, default=None,
+                    help="profile realisations of the job's strong-coupling check (default: the job's; 0: none)")
     ap.add_argument("--out", type=Path, default=Path("/tmp/tunnelvib_bench_case"))
     ap.add_argument("--child", help=argparse.SUPPRESS)
     ap.add_argument("--child-warm", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
         emit(run_one(args.child, quick=args.quick, excitation=args.excitation, workers=args.workers, out=args.out,
-                     warm=args.child_warm))
+                     warm=args.child_warm, strong=args.strong_realisations))
         return 0
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", PYTHONPATH=str(ROOT))
     print(f"bench_case: {'quick' if args.quick else 'full'} preset, excitation {args.excitation}, "
@@ -180,7 +187,8 @@ def main(argv=None) -> int:
             wanted += 1
             cmd = [sys.executable, __file__, "--child", name, "--excitation", args.excitation, "--workers",
                    str(args.workers), "--out", str(args.out)] + (["--quick"] if args.quick else []) \
-                + (["--child-warm"] if warm else [])
+                + (["--child-warm"] if warm else []) \
+                + ([] if args.strong_realisations is None else ["--strong-realisations", str(args.strong_realisations)])
             r = run_child(name, cmd, env)
             if r is None:
                 break

@@ -22,7 +22,7 @@ import numpy as np
 from pip_tunnel import checks as chk
 from pip_tunnel.flux import newton_cotes_weights
 
-__all__ = ["Strip", "strip_weights", "energy_density", "insertion_loss",
+__all__ = ["Strip", "strip_weights", "energy_density", "insertion_loss", "velocity_band_levels",
            "band_energies", "EnergyResult"]
 
 
@@ -164,3 +164,34 @@ class EnergyResult:
     def units(self) -> dict:
         return {"frequency": "Hz", "esd": "J/Hz", "theta": "rad", "e_theta": "J/rad", "energy": "J",
                 "band_energy": "J (dB re 1 J in plots)", "t": "s", "power": "W", "insertion_loss": "dB"}
+
+
+def velocity_band_levels(frequency, *mean_squares):
+    """One-third-octave velocity levels L_v [dB re 1e-9 m/s, ISO 1683] from per-frequency mean squares.
+
+    Parameters
+    ----------
+    frequency : ndarray(float), shape (M,)
+        f_m [Hz].
+    *mean_squares : ndarray(float), shape (M, n_receivers)
+        Per frequency and receiver, the contribution to the mean-square velocity [(m/s)²] (e.g.
+        ``EnergyObjective.velocity_mean_square``); each band sums its frequencies f_lo ≤ f < f_hi.
+
+    Returns
+    -------
+    bands : train.bands.Bands
+        IEC 61260-1 bands from max(1 Hz, f_1) to f_M.
+    levels : ndarray(float), shape (n_receivers, n_bands), one per mean square given
+    """
+    from train.bands import REF_VELOCITY_1E9, db_power, third_octave_bands
+
+    f = np.asarray(frequency, float)
+    bands = third_octave_bands(max(1.0, f[0]), f[-1])
+    out = []
+    for ms in mean_squares:
+        lv = np.zeros((ms.shape[1], len(bands)))
+        for i, (lo, hi) in enumerate(zip(bands.lower, bands.upper)):
+            sel = (f >= lo) & (f < hi)
+            lv[:, i] = db_power(np.maximum(ms[sel].sum(axis=0), 1e-300), REF_VELOCITY_1E9**2)
+        out.append(lv)
+    return (bands, *out)

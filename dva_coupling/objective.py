@@ -295,30 +295,33 @@ class EnergyObjective(GeometryTables):
         return np.array([il for part in self._pool.map(run, shares) for il in part])
 
     def _geometry_and_stiffness(self, layout):
-        """The layout's cached geometry products and its absorbers' k*(ω_m), shape (M, n_a) [N/m]."""
+        """The layout's cached geometry products, the stiffness of the coupled solve and the absorbers' k*(ω_m),
+        both (M, n_a) [N/m] (the same but for the reading "K_d", whose solve takes k_d)."""
         rows = as_layout(layout)
         if any(r.periodic for r in rows):
             raise ValueError("EnergyObjective takes finite rows (count >= 1); a periodic row (count=None) is for "
                              "periodic_beam_passby")
         _, _, md, kd, cd, _ = layout_arrays(rows)
-        return self._geometry(rows), dynamic_stiffness(md, kd, cd, self.case.omega)
+        ks = dynamic_stiffness(md, kd, cd, self.case.omega)
+        ksolve = np.broadcast_to(kd.astype(complex), ks.shape) if self.reading == "K_d" else ks
+        return self._geometry(rows), ksolve, ks
 
     def evaluate(self, layout) -> EnergyResult:
         """E, E′, E(θ), ESD, one-third-octave energies and (realisation) P(t), with and without ``layout``."""
-        g, ks = self._geometry_and_stiffness(layout)
+        g, ksolve, ks = self._geometry_and_stiffness(layout)
         c = self.case
         df = c.grid.domega / (2 * math.pi)
         th = np.asarray(c.strip.thetas)
         wt = c.strip.weights
         if self.excitation == "realisation":
-            f = ks * couple(g["H"], ks, g["z0"])                         # (M, n_a) absorber forces [N s]
+            f = ks * couple(g["H"], ksolve, g["z0"])                         # (M, n_a) absorber forces [N s]
             s1 = np.moveaxis(self._s0, -1, 0) + np.einsum("mtca,ma->mtc", g["A"], f)
             s0 = np.moveaxis(self._s0, -1, 0)
             e0 = np.real(self._c[:, :, None] * s0[:, :, :3] * np.conj(s0[:, :, 3:])).sum(-1)    # (M, n_θ)
             e1 = np.real(self._c[:, :, None] * s1[:, :, :3] * np.conj(s1[:, :, 3:])).sum(-1)
             t, p0, p1 = self._power_history(s0, s1)
         else:
-            e0, e1 = self._expected_by_theta(g, ks)
+            e0, e1 = self._expected_by_theta(g, ksolve, ks)
             t = p0 = p1 = None
         bands = third_octave_bands(max(1.0, self.frequency[0]), self.frequency[-1])
         return EnergyResult(
@@ -332,56 +335,74 @@ class EnergyObjective(GeometryTables):
         """Per frequency and strip receiver, the contribution to the mean-square radial soil velocity over the
         grid's window T, 2|V_r(f_m)|² Δf / T [(m/s)²], without and with ``layout`` (expected: averaged over
         the profiles); shapes (M, n_θ). Sum over a band for its one-third-octave level."""
-        g, ks = self._geometry_and_stiffness(layout)
+        g, ksolve, ks = self._geometry_and_stiffness(layout)
         c, w = self.case, self.case.omega
         df = c.grid.domega / (2 * math.pi)
         fac = 2.0 * df / c.grid.duration
         if self.excitation == "realisation":
-            f = ks * couple(g["H"], ks, g["z0"])
+            f = ks * couple(g["H"], ksolve, g["z0"])
             u0 = np.moveaxis(self._s0, -1, 0)[:, :, 0]                       # (M, n_θ) u_r [m s]
             u1 = u0 + np.einsum("mta,ma->mt", g["A"][:, :, 0], f)
             return fac * np.abs(w[:, None] * u0) ** 2, fac * np.abs(w[:, None] * u1) ** 2
-        J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
-        sl = slice(J - Js, J + Js + 1)
-        D = ks[:, :, None] * np.linalg.solve(np.eye(ks.shape[1])[None] - g["H"] * ks[:, None, :],
-                                             np.broadcast_to(np.eye(ks.shape[1]), g["H"].shape))
-        zfull = np.stack([c.floor_resp[:, i] * np.exp(-1j * c.k * x) for i, x in zip(g["iy"], g["xd"])], -1)
-        fa = np.einsum("mab,empb->empa", D, zfull)                            # absorber forces per bin
-        ua = np.einsum("mta,empa->etmp", g["A"][:, :, 0], fa)                 # their u_r at the strip
-        u0 = np.zeros_like(ua)
-        u0[..., sl] = np.moveaxis(c.strip_resp[:, :, 0], 1, 1)
-        ms0 = np.einsum("emp,etmp->mt", c.weight, np.abs(u0) ** 2)
-        ms1 = np.einsum("emp,etmp->mt", c.weight, np.abs(u0 + ua) ** 2)
+        sl = self._soil_bins()
+        ms0 = np.einsum("emp,etmp->mt", c.weight[:, :, sl], np.abs(c.strip_resp[:, :, 0].astype(complex)) ** 2)
+        Y, Q = self._expected_sums(g, ksolve, ks)
+        A0 = g["A"][:, :, 0]                                                  # (M, n_θ, n_a) u_r per unit force
+        # E|u⁰ + A f|² = E|u⁰|² + 2 Re Σ_a conj(A_a) E[u⁰ conj(f_a)] + Aᵀ E[f fᴴ] conj(A)
+        ms1 = ms0 + 2.0 * np.real(np.einsum("mta,mta->mt", np.conj(A0), Y[:, :, 0])) \
+            + np.real(np.einsum("mta,mab,mtb->mt", A0, Q, np.conj(A0), optimize=True))
         return fac * w[:, None] ** 2 * ms0, fac * w[:, None] ** 2 * ms1
 
-    def _expected_by_theta(self, g, ks):
-        """Expected energy per (m, θ) with and without absorbers (bin sums; for evaluate only)."""
+    def _soil_bins(self):
+        """The moving-frame bins of the soil window inside the full band of the floor response (a slice)."""
+        J, Js = (self.case.floor_resp.shape[-1] - 1) // 2, (self.case.strip_resp.shape[-1] - 1) // 2
+        return slice(J - Js, J + Js + 1)
+
+    def _expected_sums(self, g, ksolve, ks):
+        """The bin sums of the expected pass-by with absorbers, per frequency (no array over bins × receivers):
+        with f = D z the absorber forces per bin (D = diag(k*)(I − H diag(k*))⁻¹, z the floor response at the
+        absorbers), Y[m, t, c, a] = Σ_{e, p in the soil window} w s⁰ conj(f_a) (M, n_θ, 6, n_a) and
+        Q = Σ_{e, all p} w f fᴴ = D C_zz Dᴴ (M, n_a, n_a), C_zz of the geometry's tables."""
         c = self.case
-        J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
-        sl = slice(J - Js, J + Js + 1)
+        sl = self._soil_bins()
+        n_a = ks.shape[1]
+        D = ks[:, :, None] * np.linalg.solve(np.eye(n_a)[None] - g["H"] * ksolve[:, None, :],
+                                             np.broadcast_to(np.eye(n_a), g["H"].shape))
         kk = c.k[sl]
-        ws = c.weight[:, :, sl]
-        s = c.strip_resp.astype(complex)                                  # (n_exc, n_θ, 6, M, n_ps)
-        z = np.stack([c.floor_resp[:, i, :, sl] * np.exp(-1j * kk * x) for i, x in zip(g["iy"], g["xd"])], -1)
-        # bins outside the soil window reach the absorbers but not the strip directly: include them in z
-        zfull = np.stack([c.floor_resp[:, i] * np.exp(-1j * c.k * x) for i, x in zip(g["iy"], g["xd"])], -1)
-        e0 = np.einsum("emp,mt,etcmp,etcmp->mt", ws, self._c, s[:, :, :3], np.conj(s[:, :, 3:])).real
-        M = c.omega.size
-        D = ks[:, :, None] * np.linalg.solve(np.eye(ks.shape[1])[None] - g["H"] * ks[:, None, :],
-                                             np.broadcast_to(np.eye(ks.shape[1]), g["H"].shape))
-        f_in = np.einsum("mab,empb->empa", D, z)                         # absorber forces per bin, soil window
-        f_all = np.einsum("mab,empb->empa", D, zfull)
-        s1 = s + np.einsum("mtca,empa->etcmp", g["A"], f_in)
-        e1 = np.einsum("emp,mt,etcmp,etcmp->mt", ws, self._c, s1[:, :, :3], np.conj(s1[:, :, 3:])).real
-        # bins outside the soil window: only the absorbers' field reaches the strip
-        out = np.ones(c.k.size, bool)
-        out[sl] = False
-        if np.any(out):
-            sa = np.einsum("mtca,empa->etcmp", g["A"], f_all[:, :, out])
-            e1 = e1 + np.einsum("emp,mt,etcmp,etcmp->mt", c.weight[:, :, out], self._c, sa[:, :, :3],
-                                np.conj(sa[:, :, 3:])).real
-        assert e1.shape == (M, len(c.strip.thetas))
-        return e0, e1
+        wz = np.stack([np.conj(c.floor_resp[:, i, :, sl] * np.exp(-1j * kk * x)) for i, x in zip(g["iy"], g["xd"])],
+                      -1)
+        # Eq. 26 without 1/v: z⁰ v times larger, as in the geometry tables (C_zz carries it squared)
+        wz *= (self.speed if self.reading == "no_1_over_v" else 1.0) * c.weight[:, :, sl, None]
+        # Σ w s⁰ conj(z_b) from the strip field with frequency first, 32 frequencies per product: no complex128
+        # copy of the whole strip field (3 GB for S25)
+        n_exc, M, n_ps, n_r = self._strip_T.shape                          # (n_exc, M, n_ps, 6 n_θ)
+        G = np.zeros((M, n_r, n_a), complex)
+        for e in range(n_exc):
+            for m0 in range(0, M, 32):
+                st = np.swapaxes(self._strip_T[e, m0:m0 + 32], 1, 2).astype(complex)   # (m, 6 n_θ, n_ps)
+                G[m0:m0 + 32] += st @ wz[e, m0:m0 + 32]
+        G = G.reshape(M, -1, 6, n_a)                                        # (M, n_θ, 6, n_a)
+        Y = np.einsum("mab,mtcb->mtca", np.conj(D), G, optimize=True)
+        Q = D @ g["czz"] @ np.conj(np.swapaxes(D, 1, 2))
+        return Y, Q
+
+    def _expected_by_theta(self, g, ksolve, ks):
+        """Expected energy per (m, θ) with and without absorbers (for evaluate only): E[s¹ conj(s¹)] with
+        s¹ = s⁰ + A f from the bin sums of :meth:`_expected_sums` (cross and quadratic terms)."""
+        c = self.case
+        sl = self._soil_bins()
+        w = c.weight[:, :, sl]
+        e0 = np.empty((c.omega.size, c.strip_resp.shape[1]))
+        for t in range(e0.shape[1]):                                      # one receiver at a time (memory)
+            s = c.strip_resp[:, t].astype(complex)                        # (n_exc, 6, M, n_ps)
+            e0[:, t] = np.einsum("emp,m,ecmp,ecmp->m", w, self._c[:, t], s[:, :3], np.conj(s[:, 3:])).real
+        del s
+        Y, Q = self._expected_sums(g, ksolve, ks)
+        A = g["A"]                                                        # (M, n_θ, 6, n_a)
+        cross = (np.einsum("mtca,mtca->mt", np.conj(A[:, :, 3:]), Y[:, :, :3])
+                 + np.einsum("mtca,mtca->mt", A[:, :, :3], np.conj(Y[:, :, 3:])))
+        quad = np.einsum("mtca,mab,mtcb->mt", A[:, :, :3], Q, np.conj(A[:, :, 3:]), optimize=True)
+        return e0, e0 + np.real(self._c * (cross + quad))
 
     def _power_history(self, s0, s1):
         """P(t) = r Δx Σ_θ w_θ v·τ [W] without and with absorbers on the grid's time axis (seed Eq. 38)."""
@@ -446,6 +467,8 @@ def save_objective(obj: EnergyObjective, path, *, overwrite: bool = True) -> "Pa
                   kernel_rails=c.lattice.kernel_rails, c0=obj._c0)
     if obj.excitation == "realisation":
         arrays["s0"] = obj._s0
+    poles = list(getattr(c.lattice, "poles", None) or [])
+    arrays["poles"] = np.concatenate(poles) if poles else np.zeros(0, complex)   # per column (ground kernels)
     header = {
         "excitation": obj.excitation, "seed": obj.seed, "speed": obj.speed, "reading": obj.reading,
         "grid": [c.grid.n, c.grid.dt, c.grid.speed],
@@ -454,7 +477,7 @@ def save_objective(obj: EnergyObjective, path, *, overwrite: bool = True) -> "Pa
                  "omega_tilde_max": sp.omega_tilde_max, "omega_max": sp.omega_max, "k_struct": sp.k_struct,
                  "separations": list(sp.separations), "offsets": list(sp.offsets), "tol": sp.tol,
                  "k_interp": sp.k_interp},
-        "model": asdict(obj.model), "meta": {k: v for k, v in c.meta.items() if isinstance(v, (int, float, str))},
+        "pole_counts": [int(p.size) for p in poles], "model": asdict(obj.model), "meta": {k: v for k, v in c.meta.items() if isinstance(v, (int, float, str))},
     }
     return save_arrays(path, arrays, header, kind=OBJECTIVE_KIND, overwrite=overwrite)
 
@@ -483,8 +506,11 @@ def load_objective(path, *, mmap: bool = True) -> EnergyObjective:
     except (KeyError, TypeError, ValueError) as exc:
         raise DamagedEntry(Path(path) / HEADER, f"not an EnergyObjective header ({type(exc).__name__}: {exc})") \
             from None
+    counts = h.get("pole_counts", [])
+    bounds = np.cumsum([0] + list(counts))
+    poles = [np.asarray(a["poles"][b0:b1]) for b0, b1 in zip(bounds[:-1], bounds[1:])] if "poles" in a else []
     lat = SimpleNamespace(spec=spec, kernel_ff=a["kernel_ff"], kernel_strip=a["kernel_strip"],
-                          kernel_rails=a["kernel_rails"])
+                          kernel_rails=a["kernel_rails"], poles=poles)
     case = FloorHostCase(lat, grid, strip, h["excitation"], *(a[name] for name in _SAVED), dict(h["meta"]))
     obj = EnergyObjective.__new__(EnergyObjective)
     obj.model, obj.speed, obj.excitation, obj.seed = None, h["speed"], h["excitation"], h["seed"]

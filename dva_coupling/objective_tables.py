@@ -11,18 +11,31 @@ their batch (single-precision matrix products) are computed per row, never share
 """
 from __future__ import annotations
 
+import mmap
+import threading
+from collections import OrderedDict
+
 import numpy as np
 
 from pip_tunnel.moving_frame.lattice import SOIL_PARITY
 
 from dva_coupling.absorber import layout_arrays
 
-__all__ = ["GeometryTables", "GEOMETRY_CACHE", "ZZ_CACHE"]
+__all__ = ["GeometryTables", "GEOMETRY_CACHE", "GEOMETRY_BYTES", "ZZ_CACHE", "RESIDENT_FLOOR_POINTS",
+           "release_pages", "ReleasingPages"]
 
-#: geometries kept in the per-geometry cache: each ~13 MB for 15 absorbers on the seed grid (expected excitation:
-#: H, P, X, C_zz and the modal T; ~8 MB for a realisation), the strip field per unit force (20 MB more) only for
-#: the geometries evaluate() or strong coupling used; 192 of them hold what 96 did before issue 17 (~33 MB each)
+#: geometries kept in the per-geometry cache (least recently used evicted): each ~12 MB for 15 absorbers on the
+#: seed grid (expected excitation: H, P, X, C_zz and the modal T; ~8 MB for a realisation), the strip field per
+#: unit force (20 MB more) only for the geometries evaluate() or strong coupling used ...
 GEOMETRY_CACHE = 192
+#: ... and at most this many bytes of them [B]: 192 geometries of the seed grid were 2.4 GB, most of the GA's
+#: memory. Measured on the H25 GA (50 × 150, 159 distinct geometries): 1.2 GB builds 172 geometries, 0.6 GB 207
+#: (each ~0.1-0.2 s); evicted geometries are built again with the same bits
+GEOMETRY_BYTES = 1.0e9
+#: floor points whose pages of the memory-mapped kernels and floor responses stay mapped after their geometry
+#: tables are built (least recently used given back: :func:`release_pages`); a floor point's strip kernels are
+#: 78 MB on the seed grid, all 20 of them 1.6 GB of resident memory that a GA over every floor point touches
+RESIDENT_FLOOR_POINTS = 4
 #: pairs of floor lines whose C_zz weights are kept (9 MB per line on the seed grid, 18 MB per pair of lines)
 ZZ_CACHE = 24
 
@@ -107,11 +120,17 @@ class GeometryTables:
             self._qcache[key] = q
         return q.astype(complex) if q.dtype.kind == "f" else q
 
-    def _geometry(self, rows):
+    def _cached(self, rows):
+        """(key, the cached tables of the geometry of ``rows`` or None), the entry marked as the latest used."""
         key = tuple((r.y, r.spacing, r.count, r.x0) for r in rows)
         g = self._geo.get(key)
         if g is not None:
             self._geo.move_to_end(key)
+        return key, g
+
+    def _geometry(self, rows):
+        key, g = self._cached(rows)
+        if g is not None:
             return g
         c = self.case
         xd, yd, *_ = layout_arrays(rows)
@@ -148,22 +167,56 @@ class GeometryTables:
             geo["b"] = np.ascontiguousarray((np.conj(np.swapaxes(WA.reshape(M, -1, n_a), 1, 2))
                                              @ s0.reshape(M, -1, 1))[:, :, 0])          # (WA)ᴴ s⁰
         else:
-            bounds = np.cumsum([0] + [r.count for r in rows])
-            row_sl = [slice(bounds[i], bounds[i + 1]) for i in range(len(rows))]
-            czz = np.empty((M, n_a, n_a), complex)
-            for s1 in row_sl:
-                for s2 in row_sl:
-                    czz[:, s1, s2] = zs**2 * self._czz_rows(iy[s1][0], xd[s1], iy[s2][0], xd[s2])
-            geo["czz"] = czz
+            row_sl = self._row_slices(rows)
+            geo["czz"] = self._czz_layout(row_sl, iy, xd, zs)
             # X = E[z⁰ s⁰ᴴ] W A, E[z⁰_a s⁰ᴴ] (M, 6 n_θ) computed for each row's positions in one batch
             R = np.empty((M, n_a, WA.shape[1] * WA.shape[2]), complex)                 # (M, n_a, 6 n_θ)
             for sr in row_sl:
                 R[:, sr] = self._zs_cross(iy[sr][0], xd[sr])
             geo["X"] = zs * (R @ WA.reshape(M, -1, n_a))
+        return self._keep(key, geo, iy)
+
+    @staticmethod
+    def _row_slices(rows) -> list:
+        """The absorbers of each row of a layout, as slices of the layout's absorber axis."""
+        bounds = np.cumsum([0] + [r.count for r in rows])
+        return [slice(bounds[i], bounds[i + 1]) for i in range(len(rows))]
+
+    def _czz_layout(self, row_sl, iy, xd, zs: float) -> np.ndarray:
+        """C_zz = E[z⁰ z⁰ᴴ] of a layout's absorbers, (M, n_a, n_a), row block by row block (``zs``: the reading's
+        scale of z⁰)."""
+        czz = np.empty((self.case.omega.size, xd.size, xd.size), complex)
+        for s1 in row_sl:
+            for s2 in row_sl:
+                czz[:, s1, s2] = zs**2 * self._czz_rows(iy[s1][0], xd[s1], iy[s2][0], xd[s2])
+        return czz
+
+    def _keep(self, key, geo, iy):
+        """Cache ``geo`` under ``key`` within the count and byte limits; returns it."""
         self._geo[key] = geo
-        while len(self._geo) > GEOMETRY_CACHE:
-            self._geo.popitem(last=False)
+        total = sum(_nbytes(v) for v in self._geo.values())
+        while len(self._geo) > 1 and (len(self._geo) > GEOMETRY_CACHE or total > GEOMETRY_BYTES):
+            total -= _nbytes(self._geo.popitem(last=False)[1])
+        self._release_floor_points(np.unique(iy))
         return geo
+
+    def _release_floor_points(self, used):
+        """Keep the pages of the memory-mapped tables of the :data:`RESIDENT_FLOOR_POINTS` floor points used last
+        mapped, give back those of the others (the strip and rail kernels and the floor responses of a floor
+        point; the values are read again from the page cache or the file when needed: the same bits)."""
+        lru = self.__dict__.setdefault("_resident", OrderedDict())
+        for i in used:
+            lru[int(i)] = None
+            lru.move_to_end(int(i))
+        c = self.case
+        lat = c.lattice
+        while len(lru) > RESIDENT_FLOOR_POINTS:
+            i = lru.popitem(last=False)[0]
+            for a in (lat.kernel_strip, lat.kernel_rails, getattr(lat, "kernel_strip_naive", None),
+                      getattr(lat, "kernel_rails_naive", None)):
+                release_pages(a, i)
+            for e in range(c.floor_resp.shape[0]):
+                release_pages(c.floor_resp[e], i)
 
 
 class _Geometry(dict):
@@ -188,3 +241,78 @@ def weights_blocks(c, A):
     out[:, :, :3] = 0.5 * np.conj(c)[:, :, None, None] * A[:, :, 3:]
     out[:, :, 3:] = 0.5 * c[:, :, None, None] * A[:, :, :3]
     return out
+
+
+def _nbytes(geo) -> int:
+    """Bytes of one geometry's tables (arrays, and the arrays of the modal tables kept with it)."""
+    n = 0
+    for v in geo.values():
+        if isinstance(v, np.ndarray):
+            n += v.nbytes
+        elif isinstance(v, tuple):
+            n += sum(_nbytes_of(x) for x in v)
+    return n
+
+
+def _nbytes_of(x) -> int:
+    if isinstance(x, np.ndarray):
+        return x.nbytes
+    return sum(a.nbytes for a in x if isinstance(a, np.ndarray)) if isinstance(x, tuple) else 0
+
+
+def release_pages(a, index=None) -> bool:
+    """Give back the resident pages of a read-only memory-mapped array ``a`` (``numpy.load(mmap_mode="r")``), or
+    of its sub-array ``a[index]`` along the first axis (C order), to the kernel (``madvise(MADV_DONTNEED)``): they
+    leave the process's resident memory and are read again from the page cache (or the file) on the next access,
+    with the same bytes (the mapping is shared and read-only). Anything else (an array in memory, a writable or
+    copy-on-write map, no madvise on this system) is left alone. Returns whether pages were given back."""
+    mm = getattr(a, "_mmap", None)
+    if mm is None or getattr(a, "mode", None) != "r" or not hasattr(mm, "madvise") or a.size == 0:
+        return False
+    if not a.flags.c_contiguous:
+        return False
+    try:
+        base = np.frombuffer(mm, np.uint8).ctypes.data
+        start = a.ctypes.data - base
+        stop = start + a.nbytes
+        if index is not None:
+            step = a.strides[0]
+            start, stop = start + int(index) * step, start + (int(index) + 1) * step
+        page = mmap.PAGESIZE
+        lo, hi = (start // page) * page, min(-(-stop // page) * page, len(mm))
+        if hi > lo:
+            mm.madvise(mmap.MADV_DONTNEED, lo, hi - lo)
+        return True
+    except (AttributeError, OSError, ValueError, TypeError):
+        return False
+
+
+class ReleasingPages:
+    """While open, give back the pages of the read-only memory-mapped ``arrays`` every ``period`` seconds, and
+    once more on leaving (:func:`release_pages`): a reader that goes through them once (writing them elsewhere)
+    then adds at most what it reads in one period to the process's resident memory, not all of them."""
+
+    def __init__(self, arrays, period: float = 0.2):
+        self.arrays = [a for a in arrays if getattr(a, "_mmap", None) is not None]
+        self.period, self._stop, self._thread = period, threading.Event(), None
+
+    def _run(self):
+        while not self._stop.wait(self.period):
+            for a in self.arrays:
+                release_pages(a)
+
+    def __enter__(self):
+        for a in self.arrays:
+            release_pages(a)
+        if self.arrays:
+            self._thread = threading.Thread(target=self._run, name="tunnelvib release pages", daemon=True)
+            self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
+        for a in self.arrays:
+            release_pages(a)
+        return False

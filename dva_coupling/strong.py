@@ -10,11 +10,18 @@ absorber forces f_d(ω) at their fixed positions x_d (a fixed source seen from a
 F = (H_v + H_r + k_H⁻¹ I)⁻¹ (E_r − δZ). Since f_d depends on F through the host displacement Z⁰ at the
 absorbers, the coupled problem couples every ω̃ bin; it is solved by fixed-point iteration from the weak forces
 by GMRES on the forces of every bin (a fixed-point iteration from the weak forces diverges for seed-size
-absorbers). One profile realisation per rail (the expected excitation would need every pair of bins).
+absorbers; restarted GMRES with twice-applied classical Gram-Schmidt, :func:`_gmres`; the operator's
+anti-diagonal sums over the bins read strided views of zero-padded buffers, :func:`_skew`). One profile
+realisation per rail (the expected excitation would need every pair of bins).
+
+:func:`strong_insertion_loss` repeats this over several profile realisations and estimates the insertion loss of
+the expected energies, weak and strong, with standard errors (:class:`StrongInsertionLoss`): what the design
+job reports beside the weak IL it optimised (issue 20, item 4).
 """
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,7 +34,11 @@ from dva_coupling.absorber import as_layout, dynamic_stiffness, layout_arrays
 from dva_coupling.coupling import couple
 from dva_coupling.hosts.floor import rail_tail_at_x0
 
-__all__ = ["StrongCoupling", "strong_coupling"]
+__all__ = ["StrongCoupling", "strong_coupling", "StrongInsertionLoss", "strong_insertion_loss", "check_seeds",
+           "MAX_SEEDS"]
+
+#: GMRES restart length [operator products]
+_RESTART = 250
 
 
 @dataclass(frozen=True)
@@ -67,13 +78,13 @@ class StrongCoupling:
         return float(np.linalg.norm(self.forces_strong - self.forces_weak) / np.linalg.norm(self.forces_weak))
 
 
-def _responses(c, forces, iy, xd, train):
-    """Host displacement at the absorbers (M, n_a), the strip field s⁰ (M, n_θ, 6) and the rails at x = 0
-    (2, M) for the forces (2, n_axles, N) (the anti-diagonal sums of dva_coupling.hosts.floor)."""
+def _bins(c, forces, train):
+    """The axle forces (2, n_axles, N) as one moving line load on the bins of the floor response:
+    gm[r, m, p] = (Δk/2π) G_r(k_p, ω_m − k_p v) (zero outside the moving-frame band), shape (2, M, n_p), and
+    the full G (2, N, N) (:func:`train.response.force_wavenumber_spectrum`)."""
     lat, g = c.lattice, c.grid
     n = g.n
     J = (c.k.size - 1) // 2
-    Js = (c.strip_resp.shape[-1] - 1) // 2
     p = np.arange(-J, J + 1)
     m = np.arange(1, c.omega.size + 1)
     q = m[:, None] - p[None, :]
@@ -81,19 +92,138 @@ def _responses(c, forces, iy, xd, train):
     qi = np.clip(q + n // 2, 0, n - 1)
     gfull = force_wavenumber_spectrum(forces, np.asarray(train.axle_positions, float), g)
     gm = np.where(valid[None], gfull[:, p[None, :] + n // 2, qi], 0.0) * (g.dk / (2 * math.pi))
-    ap = np.abs(p)
-    z0 = np.zeros((m.size, xd.size), complex)
-    for a, (i, x) in enumerate(zip(iy, xd)):
+    return gm, gfull
+
+
+def _gmres(matvec, b, x0, rtol, restart, max_cycles):
+    """Restarted GMRES for A x = b, A given by ``matvec``: Arnoldi with classical Gram-Schmidt applied twice
+    (CGS2: two matrix-vector products with the basis per step instead of a loop over its vectors; as stable
+    as modified Gram-Schmidt, Giraud et al. 2005), the small least-squares problem solved with the Hessenberg
+    matrix at each step (its residual is the GMRES residual). Stops when ‖b − A x‖ ≤ rtol ‖b‖, the true
+    residual checked after each cycle as scipy.sparse.linalg.gmres does. Returns (x, products, converged)."""
+    x = np.array(x0, dtype=complex)
+    bnorm = np.linalg.norm(b)
+    products = 0
+    if bnorm == 0:
+        return np.zeros_like(x), products, True
+    for _ in range(max_cycles):
+        r = b - matvec(x)
+        products += 1
+        beta = np.linalg.norm(r)
+        if beta <= rtol * bnorm:
+            return x, products, True
+        V = np.empty((restart + 1, b.size), complex)
+        H = np.zeros((restart + 1, restart), complex)
+        V[0] = r / beta
+        y = np.zeros(0, complex)
+        for j in range(restart):
+            w = matvec(V[j])
+            products += 1
+            basis = V[:j + 1]
+            h = np.conj(basis) @ w
+            w -= h @ basis
+            h2 = np.conj(basis) @ w
+            w -= h2 @ basis
+            H[:j + 1, j] = h + h2
+            H[j + 1, j] = hn = np.linalg.norm(w)
+            rhs = np.zeros(j + 2, complex)
+            rhs[0] = beta
+            y = np.linalg.lstsq(H[:j + 2, :j + 1], rhs, rcond=None)[0]
+            res = np.linalg.norm(rhs - H[:j + 2, :j + 1] @ y)
+            if res <= rtol * bnorm or hn <= 1e-14 * np.linalg.norm(H[:j + 2, j]):
+                break
+            V[j + 1] = w / hn
+        x = x + y @ V[:y.size]
+    r = b - matvec(x)
+    return x, products + 1, bool(np.linalg.norm(r) <= rtol * bnorm)
+
+
+def _skew(buf, offset, shape, step):
+    """The read-only view v[a, b] = buf.flat[offset + a (row + step) + b] of a C-ordered 2-D buffer: its rows
+    read the buffer's rows shifted by ``step`` columns per row (an anti-diagonal gather without copying)."""
+    from numpy.lib.stride_tricks import as_strided
+
+    it = buf.itemsize
+    return as_strided(buf.reshape(-1)[offset:], shape=shape, strides=((buf.shape[1] + step) * it, it),
+                      writeable=False)
+
+
+def _floor_map(c, train, iy, xd):
+    """z⁰ = map(forces), the host displacement at the absorbers (M, n_a) for axle forces (2, n_axles, N), as
+    :func:`_bins` and :func:`_floor_at_absorbers` compute it, prepared once per solve: the line-load spectrum
+    only at the (k_p, ω̃_q) the bins use, written into a zero-padded buffer G[r, p, q] whose skewed view is the
+    bins' gm[r, m, p] transposed (no gather, no full (2, N, N) spectrum per call)."""
+    lat, g = c.lattice, c.grid
+    n = g.n
+    J = (c.k.size - 1) // 2
+    p = np.arange(-J, J + 1)
+    M = c.omega.size
+    qlo, qhi = max(1 - J, -lat.spec.q_max), min(M + J, lat.spec.q_max)    # valid q = m − p: |q| <= q_max
+    cols = np.arange(qlo, qhi + 1) + n // 2
+    block = slice(qlo - (1 - J), qhi - (1 - J) + 1)                         # column of q: q − (1 − J)
+    gpad = np.zeros((2, p.size, M + 2 * J), complex)
+    views = [_skew(gpad[r], 2 * J, (p.size, M), -1) for r in range(2)]    # [p, m] -> G[r, p, m − p − (1 − J)]
+    phase = np.exp(1j * np.outer(g.k[p + n // 2], np.asarray(train.axle_positions, float)))   # (n_p, n_axles)
+    tabs_t = {i: np.ascontiguousarray(np.swapaxes(t, 1, 2), dtype=complex) * (g.dk / (2 * math.pi))
+              for i, t in _floor_tables(c, iy).items()}        # (2, n_p, M), with Δk/2π, complex128
+    sel = {i: np.flatnonzero(iy == i) for i in tabs_t}
+    e_t = {i: np.exp(-1j * np.outer(xd[sel[i]], c.k)) for i in tabs_t}    # (n_sel, n_p)
+
+    def z0(forces):
+        for r in range(2):
+            gpad[r][:, block] = phase @ forces[r][:, cols]
+        out = np.zeros((M, xd.size), complex)
+        for i, tab in tabs_t.items():
+            out[:, sel[i]] = (e_t[i] @ (tab[0] * views[0] + tab[1] * views[1])).T
+        return out
+
+    return z0
+
+
+def _floor_tables(c, iy):
+    """H̄_{y, r}(k_p, ω_m) of the structure lattice for each floor position index in ``iy`` and rail r,
+    {i: (2, M, n_p)}: gathered once per layout (they do not depend on the forces)."""
+    lat = c.lattice
+    J = (c.k.size - 1) // 2
+    ap = np.abs(np.arange(-J, J + 1))
+    m = np.arange(1, c.omega.size + 1)
+    out = {}
+    for i in np.unique(iy):
         y = float(lat.spec.floor_points[i])
-        acc = sum(lat.struct[lat.struct_index(("floor", y), r)][ap[None, :], m[:, None]] * gm[r] for r in range(2))
-        z0[:, a] = acc @ np.exp(-1j * c.k * x)
+        out[int(i)] = np.stack([lat.struct[lat.struct_index(("floor", y), r)][ap[None, :], m[:, None]]
+                                for r in range(2)])
+    return out
+
+
+def _floor_at_absorbers(c, gm, tabs, iy, xd):
+    """Host displacement at the absorbers without them, z⁰ (M, n_a): per floor position one product over the
+    bins for all its absorbers, Σ_p (Σ_r H̄_{y,r} gm_r) e^{−ik_p x_d}."""
+    z0 = np.zeros((c.omega.size, xd.size), complex)
+    for i, tab in tabs.items():
+        sel = np.flatnonzero(iy == i)
+        acc = tab[0] * gm[0] + tab[1] * gm[1]                                # (M, n_p)
+        z0[:, sel] = acc @ np.exp(-1j * np.outer(c.k, xd[sel]))
+    return z0
+
+
+def _responses(c, forces, iy, xd, train, tabs=None):
+    """Host displacement at the absorbers (M, n_a), the strip field s⁰ (M, n_θ, 6) and the rails at x = 0
+    (2, M) for the forces (2, n_axles, N) (the anti-diagonal sums of dva_coupling.hosts.floor)."""
+    from pip_tunnel.moving_frame.lattice import SOIL_PARITY
+
+    lat, g = c.lattice, c.grid
+    J = (c.k.size - 1) // 2
+    Js = (c.strip_resp.shape[-1] - 1) // 2
+    p = np.arange(-J, J + 1)
+    m = np.arange(1, c.omega.size + 1)
+    gm, gfull = _bins(c, forces, train)
+    ap = np.abs(p)
+    z0 = _floor_at_absorbers(c, gm, _floor_tables(c, iy) if tabs is None else tabs, iy, xd)
     rails = np.stack([sum(lat.struct[lat.struct_index(f"rail{rr + 1}", r)][ap[None, :], m[:, None]] * gm[r]
                           for r in range(2)).sum(axis=1) for rr in range(2)])
     rails = rails + rail_tail_at_x0(c.model.track, g, gfull, m, lat.spec.q_max, J)
     ps = np.arange(-Js, Js + 1)
     sel = slice(J - Js, J + Js + 1)
-    from pip_tunnel.moving_frame.lattice import SOIL_PARITY
-
     par = np.where(ps[None, None, :] < 0, SOIL_PARITY[:, None, None], 1)
     s0 = np.zeros((c.strip_resp.shape[1], 6, m.size), complex)
     for r in range(2):
@@ -112,8 +242,9 @@ def strong_coupling(objective, layout, *, tol: float = 1e-8, max_iter: int = 100
         train; a loaded objective does not keep them).
     layout : AbsorberRow or sequence of AbsorberRow
     tol : float
-        Relative change of the forces between iterations at which to stop.
+        GMRES relative residual at which to stop, in (0, 1e-2].
     max_iter : int
+        GMRES restart cycles (of up to 250 operator products each), in [1, 1000].
 
     Returns
     -------
@@ -161,21 +292,33 @@ def strong_coupling(objective, layout, *, tol: float = 1e-8, max_iter: int = 100
     ph_axle = np.exp(-1j * np.outer(p, x) * g.dk)                           # (n_p, n_axles)
     scale = g.dk / (2 * math.pi)
 
+    tabs = _floor_tables(c, iy)
+    floor_z0 = _floor_map(c, train, iy, xd)
+    # transposed (p leading): t[p, m] = Σ_d f_d(m) e^{ik_p x_d} in a zero-padded buffer (column m + M + o)
+    # whose skewed view is s[p, q] = t[p, jq + p] (the bins' m = ω̃ + k v), and hy[p, q] with Δk/2π
+    n_q, j0 = qb.size, int(jq[0])
+    assert np.array_equal(jq, j0 + np.arange(n_q)), "the moving-frame band is contiguous"
+    o = max(0, J - j0 - M)
+    tpad = np.zeros((p.size, max(o + 2 * M + 1, j0 + n_q + J + M + o)), complex)
+    s_view = _skew(tpad, j0 - J + M + o, (p.size, n_q), 1)
+    sel_y = {i: iy == i for i in y_rows}
+    ph_abs = {i: np.exp(1j * np.outer(p * g.dk, xd[sel_y[i]])) for i in y_rows}     # (n_p, n_sel)
+    hy = {ir: scale * np.ascontiguousarray(h.T, dtype=complex) for ir, h in hy.items()}   # (n_p, n_q)
+    ph_axle_t = np.ascontiguousarray(ph_axle.T)                                       # (n_axles, n_p)
+    prod = np.empty((p.size, n_q), complex)
+
     def delta_z(forces):
-        """Rail displacement under the wheels from the absorbers driven by ``forces`` (N, 2 n_axles)."""
-        z0, _, _ = _responses(c, forces, iy, xd, train)
-        f = ks * couple(geo["H"], ks, z0)                                     # (M, n_a) absorber forces [N s]
+        """Rail displacement under the wheels from the absorbers driven by ``forces`` (2, n_axles, N)."""
+        f = ks * couple(geo["H"], ks, floor_z0(forces))                       # (M, n_a) absorber forces [N s]
         fm = np.zeros((2 * M + 1, xd.size), complex)                          # m = −M..M: conj for m < 0
         fm[M + 1:] = f
         fm[:M][::-1] = np.conj(f)
         dz = np.zeros((g.n, 2 * na), complex)
         for i in y_rows:
-            sel = iy == i
-            ph_abs = np.exp(1j * np.outer(p * g.dk, xd[sel]))                # (n_p, n_sel)
-            t_mp = fm[:, sel] @ ph_abs.T                                      # (2M+1, n_p): Σ_d f_d e^{ik_p x_d}
-            s_mp = np.where(live, t_mp[np.where(live, mm, 0) + M, np.arange(p.size)[None, :]], 0.0)
+            tpad[:, o:o + 2 * M + 1] = ph_abs[i] @ fm[:, sel_y[i]].T         # (n_p, 2M+1)
             for r in range(2):
-                dz[qb, r * na:(r + 1) * na] += scale * (hy[i, r] * s_mp) @ ph_axle
+                np.multiply(hy[i, r], s_view, out=prod)
+                dz[qb, r * na:(r + 1) * na] += (ph_axle_t @ prod).T
         return dz
 
     def unpack(vec):
@@ -191,26 +334,18 @@ def strong_coupling(objective, layout, *, tol: float = 1e-8, max_iter: int = 100
 
     # (I + T L) F = F_weak, with L: F → δZ(F): a linear system over every bin, solved by GMRES (a plain
     # fixed-point iteration diverges for seed-size absorbers: the operator's spectral radius exceeds 1)
-    from scipy.sparse.linalg import LinearOperator, gmres
-
-    n_unk = 2 * na * int(band.sum())
-    counter = {"n": 0}
-
     def matvec(vec):
-        counter["n"] += 1
         return vec + contact(delta_z(unpack(vec))).ravel()
 
-    op = LinearOperator((n_unk, n_unk), matvec=matvec, dtype=complex)
     b = pack(F_weak)
-    sol, info = gmres(op, b, x0=b, rtol=tol, atol=0.0, restart=min(max_iter, 200), maxiter=max_iter)
-    if info != 0:
-        raise ValueError(f"strong_coupling: GMRES did not reach rtol = {tol:g} in {counter['n']} products "
-                         f"(info {info}); raise max_iter")
+    # restart length: the solve takes 100-160 products on the H25 cases; GMRES(100) restarted needs up to 400
+    sol, it, ok = _gmres(matvec, b, b, tol, min(b.size, _RESTART), max_iter)
+    if not ok:
+        raise ValueError(f"strong_coupling: GMRES did not reach rtol = {tol:g} in {it} products; raise max_iter")
     F = unpack(sol)
-    it = counter["n"]
 
-    def energy_and_rails(forces, with_abs):
-        z0, s0, rails = _responses(c, forces, iy, xd, train)
+    def energy_and_rails(forces, with_abs, responses=None):
+        z0, s0, rails = _responses(c, forces, iy, xd, train, tabs) if responses is None else responses
         if with_abs:
             fa = ks * couple(geo["H"], ks, z0)
             s0 = s0 + np.einsum("mtca,ma->mtc", geo["A"], fa)
@@ -219,7 +354,207 @@ def strong_coupling(objective, layout, *, tol: float = 1e-8, max_iter: int = 100
         df = g.domega / (2 * math.pi)
         return float(e), 2 * df / g.duration * np.abs(omega[None, :] * rails) ** 2
 
-    e_ref, r0 = energy_and_rails(F_weak, False)
-    e_w, r_w = energy_and_rails(F_weak, True)
+    weak = _responses(c, F_weak, iy, xd, train, tabs)
+    e_ref, r0 = energy_and_rails(F_weak, False, weak)
+    e_w, r_w = energy_and_rails(F_weak, True, weak)
     e_s, r_s = energy_and_rails(F, True)
     return StrongCoupling(F_weak, F, it, e_ref, e_w, e_s, np.stack([r0, r_w, r_s]), omega / (2 * math.pi))
+
+
+#: most profile realisations :func:`strong_insertion_loss` takes (each costs one GMRES solve)
+MAX_SEEDS = 64
+
+_LN10 = math.log(10.0)
+
+
+def _ratio_se_db(a, b) -> float:
+    """Standard error [dB] of 10 log10(Σa/Σb) over paired samples (a_i, b_i), by the delta method: with
+    d_i = a_i/ā − b_i/b̄, Var ln(ā/b̄) ≈ s_d²/n (s_d the sample standard deviation, ddof = 1), so
+    SE = (10/ln 10) s_d/√n; NaN for one sample."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    if a.size < 2:
+        return float("nan")
+    d = a / a.mean() - b / b.mean()
+    return float(10.0 / _LN10 * d.std(ddof=1) / math.sqrt(a.size))
+
+
+@dataclass(frozen=True)
+class StrongInsertionLoss:
+    """Weak and strong coupling of one layout over ``n`` rail-profile realisations.
+
+    Per realisation i (profile seed ``seeds[i]``, both rails): E_i without absorbers, E′_w,i with them under
+    weak coupling (forces computed without absorbers, seed 003 §5.4, what the GA optimises) and E′_s,i under
+    strong coupling (forces solved again with the absorbers, :func:`strong_coupling`), all [J] through the strip.
+
+    The estimates are insertion losses of the mean energies, IL = 10 log10(ΣE_i/ΣE′_i) [dB]: the sample means
+    estimate the expected energies over profiles, so the weak one estimates the IL of the expected energy (the
+    GA's objective) and the strong one its strongly coupled counterpart. (The mean of the per-realisation ILs
+    estimates another quantity, E[IL_i], lower by Jensen's inequality; the per-realisation values are kept,
+    ``il_weak_dB``, ``il_strong_dB``.) Standard errors by the delta method on the ratio of means with the
+    pairing kept (:func:`_ratio_se_db`): d_i = E_i/Ē − E′_i/Ē′, SE = (10/ln 10) s_d/√n, s_d with ddof = 1; NaN
+    for n = 1. The strong-minus-weak difference is 10 log10(ΣE′_w,i/ΣE′_s,i) (E cancels), with the paired SE
+    of the same form: the profile scatter that both couplings share cancels in it.
+
+    Attributes
+    ----------
+    seeds : tuple of int  profile seeds
+    energy_J, energy_weak_J, energy_strong_J : ndarray(float), shape (n,)  E, E′ weak, E′ strong [J]
+    iterations : ndarray(int), shape (n,)  GMRES operator products of each strong solve [-]
+    force_change : ndarray(float), shape (n,)  ‖F_strong − F_weak‖/‖F_weak‖ [-]
+    tol : float  GMRES relative residual [-]
+    """
+
+    seeds: tuple
+    energy_J: np.ndarray
+    energy_weak_J: np.ndarray
+    energy_strong_J: np.ndarray
+    iterations: np.ndarray
+    force_change: np.ndarray
+    tol: float
+
+    @property
+    def n(self) -> int:
+        return len(self.seeds)
+
+    @property
+    def il_weak_dB(self) -> np.ndarray:
+        """Per realisation 10 log10(E_i/E′_w,i) [dB], shape (n,)."""
+        return 10.0 * np.log10(self.energy_J / self.energy_weak_J)
+
+    @property
+    def il_strong_dB(self) -> np.ndarray:
+        """Per realisation 10 log10(E_i/E′_s,i) [dB], shape (n,)."""
+        return 10.0 * np.log10(self.energy_J / self.energy_strong_J)
+
+    @property
+    def insertion_loss_weak_dB(self) -> float:
+        """10 log10(ΣE_i/ΣE′_w,i) [dB]."""
+        return float(10.0 * math.log10(self.energy_J.sum() / self.energy_weak_J.sum()))
+
+    @property
+    def insertion_loss_strong_dB(self) -> float:
+        """10 log10(ΣE_i/ΣE′_s,i) [dB]."""
+        return float(10.0 * math.log10(self.energy_J.sum() / self.energy_strong_J.sum()))
+
+    @property
+    def insertion_loss_weak_se_dB(self) -> float:
+        return _ratio_se_db(self.energy_J, self.energy_weak_J)
+
+    @property
+    def insertion_loss_strong_se_dB(self) -> float:
+        return _ratio_se_db(self.energy_J, self.energy_strong_J)
+
+    @property
+    def strong_minus_weak_dB(self) -> float:
+        """IL strong − IL weak = 10 log10(ΣE′_w,i/ΣE′_s,i) [dB]."""
+        return float(10.0 * math.log10(self.energy_weak_J.sum() / self.energy_strong_J.sum()))
+
+    @property
+    def strong_minus_weak_se_dB(self) -> float:
+        return _ratio_se_db(self.energy_weak_J, self.energy_strong_J)
+
+    def strong_from_weak(self, il_weak_dB: float) -> tuple:
+        """(IL strong, its SE) [dB] of the expected energy from its exact weak IL ``il_weak_dB`` (the expected
+        objective's, :meth:`~dva_coupling.EnergyObjective.insertion_loss`): IL_s = IL_w + 10 log10(E[E′_w]/E[E′_s])
+        holds exactly for expected energies, so only the coupling term is estimated, by
+        :attr:`strong_minus_weak_dB` with its paired SE (the profile scatter of E and E′, which dominates the
+        SE of :attr:`insertion_loss_strong_dB`, drops out). SE NaN for n = 1."""
+        il = chk.finite("il_weak_dB", il_weak_dB)
+        return il + self.strong_minus_weak_dB, self.strong_minus_weak_se_dB
+
+    def summary(self) -> dict:
+        """The estimates as plain floats, keys with units (NaN standard errors as None, for JSON)."""
+        nan = lambda v: None if not math.isfinite(v) else v  # noqa: E731
+        return {"strong_realisations": self.n, "profile_seeds": list(self.seeds),
+                "insertion_loss_weak_dB": self.insertion_loss_weak_dB,
+                "insertion_loss_weak_se_dB": nan(self.insertion_loss_weak_se_dB),
+                "insertion_loss_strong_dB": self.insertion_loss_strong_dB,
+                "insertion_loss_strong_se_dB": nan(self.insertion_loss_strong_se_dB),
+                "strong_minus_weak_dB": self.strong_minus_weak_dB,
+                "strong_minus_weak_se_dB": nan(self.strong_minus_weak_se_dB),
+                "gmres_rtol": self.tol}
+
+    def table(self) -> dict:
+        """The per-realisation arrays, names with units: ``profile_seed``, ``energy_J``, ``energy_weak_J``,
+        ``energy_strong_J``, ``il_weak_dB``, ``il_strong_dB``, ``gmres_products``, ``force_change``."""
+        return {"profile_seed": np.asarray(self.seeds, np.int64), "energy_J": self.energy_J,
+                "energy_weak_J": self.energy_weak_J, "energy_strong_J": self.energy_strong_J,
+                "il_weak_dB": self.il_weak_dB, "il_strong_dB": self.il_strong_dB,
+                "gmres_products": np.asarray(self.iterations, np.int64), "force_change": self.force_change}
+
+    @staticmethod
+    def units() -> dict:
+        """Unit of each attribute and property."""
+        return {"seeds": "-", "energy_J": "J", "energy_weak_J": "J", "energy_strong_J": "J", "iterations": "-",
+                "force_change": "-", "tol": "-", "n": "-", "il_weak_dB": "dB", "il_strong_dB": "dB",
+                "insertion_loss_weak_dB": "dB", "insertion_loss_strong_dB": "dB",
+                "insertion_loss_weak_se_dB": "dB", "insertion_loss_strong_se_dB": "dB",
+                "strong_minus_weak_dB": "dB", "strong_minus_weak_se_dB": "dB"}
+
+
+def check_seeds(seeds) -> tuple:
+    """Profile seeds as a tuple of int: 1 to :data:`MAX_SEEDS` distinct non-negative integers."""
+    if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
+        raise ValueError(f"seeds must be a sequence of 1 to {MAX_SEEDS} distinct non-negative integers, got "
+                         f"{seeds!r}")
+    out = tuple(chk.seed(f"seeds[{i}]", s) for i, s in enumerate(seeds))
+    if not 1 <= len(out) <= MAX_SEEDS:
+        raise ValueError(f"seeds must hold 1 to {MAX_SEEDS} profile seeds, got {len(out)}")
+    dup = sorted({s for s in out if out.count(s) > 1})
+    if dup:
+        raise ValueError(f"seeds must be distinct, got {dup[0]} more than once")
+    return out
+
+
+def strong_insertion_loss(objective, layout, seeds, *, tol: float = 1e-6, max_iter: int = 100,
+                          progress=None) -> StrongInsertionLoss:
+    """Weak and strong insertion loss of ``layout`` over the profile realisations ``seeds``.
+
+    Parameters
+    ----------
+    objective : EnergyObjective
+        Built in this process (expected or realisation excitation, reading "corrected"): for each seed a
+        realisation objective is built from it with
+        :meth:`~dva_coupling.EnergyObjective.with_excitation`, reusing its Green's functions (a realisation
+        objective with that seed is used as it is).
+    layout : AbsorberRow or sequence of AbsorberRow
+    seeds : sequence of int
+        1 to :data:`MAX_SEEDS` distinct non-negative profile seeds.
+    tol, max_iter : float, int
+        Of each GMRES solve (:func:`strong_coupling`). The default 1e-6 moves the quick H25 IL by 2e-6 dB
+        from 1e-8 and takes about 60 % of the operator products.
+    progress : callable(str), optional
+        One line per realisation: its ILs, the GMRES products, the time and the ETA of the rest.
+
+    Returns
+    -------
+    StrongInsertionLoss
+    """
+    seeds = check_seeds(seeds)
+    reading = getattr(objective, "reading", "corrected")
+    if reading != "corrected":
+        raise ValueError(f"strong_insertion_loss couples with the corrected equations only; the objective has the "
+                         f"reading {reading!r}")
+    c = objective.case
+    if c.model is None or not hasattr(c.lattice, "struct") or getattr(objective, "model", None) is None:
+        raise ValueError("strong_insertion_loss needs an EnergyObjective built in this process (a loaded one keeps "
+                         "neither the model nor the lattice tables; optim.workflow.strong_coupling_check builds one "
+                         "from the cached Green's functions)")
+    rows = as_layout(layout)
+    res = []
+    t0 = time.perf_counter()
+    for i, s in enumerate(seeds):
+        same = objective.excitation == "realisation" and objective.seed == s
+        real = objective if same else objective.with_excitation("realisation", seed=s)
+        r = strong_coupling(real, rows, tol=tol, max_iter=max_iter)
+        res.append(r)
+        del real
+        if progress is not None:
+            el = time.perf_counter() - t0
+            eta = el / (i + 1) * (len(seeds) - i - 1)
+            progress(f"strong coupling: realisation {i + 1}/{len(seeds)} (profile seed {s}): IL "
+                     f"{r.insertion_loss_weak:.2f} dB weak, {r.insertion_loss_strong:.2f} dB strong, "
+                     f"{r.iterations} GMRES products; {el:.0f} s, ETA {eta:.0f} s")
+    return StrongInsertionLoss(seeds, np.array([r.energy for r in res]), np.array([r.energy_weak for r in res]),
+                               np.array([r.energy_strong for r in res]), np.array([r.iterations for r in res]),
+                               np.array([r.force_change for r in res]), float(tol))

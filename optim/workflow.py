@@ -28,7 +28,8 @@ from pip_tunnel.store import fingerprint
 from optim.outputs import Progress
 
 __all__ = ["SEED_TABLE7", "BackgroundSaves", "lattice_key", "objective_key", "objective_for", "problem_for",
-           "run_ga", "velocity_levels", "final_passby", "evaluate_point"]
+           "run_ga", "velocity_levels", "final_passby", "evaluate_point", "strong_coupling_check",
+           "floor_options", "realisation_objective"]
 
 #: seed 003 Table 7: y_d [m], l_d [m], f_d [Hz], c_d [N s/m], IL [dB]; 15 absorbers of 800 kg
 SEED_TABLE7 = {"H20": (3.55, 7.5, 31.52, 14.09e3, 6.2), "H25": (-2.45, 4.5, 28.83, 27.07e3, 6.6),
@@ -133,16 +134,21 @@ def objective_for(case, *, cache_root=None, progress=None, fresh=False, saves=No
     ``lattice/<key>`` holds the Green's functions (shared by every case that differs only in train,
     unevenness, excitation, design or GA) and ``objective/<key>`` the objective (adds the forces).
     ``fresh``: load neither level; compute both and replace the cached folders (the CLI's ``--fresh``: a cache
-    that is damaged in a way its checks cannot see is never read). ``saves``: a :class:`BackgroundSaves` that
-    writes the lattice folder while the caller goes on (None: written before returning).
+    that is damaged in a way its checks cannot see is never read). ``saves``: accepted for the callers of a
+    :class:`BackgroundSaves`; nothing is left to it any more (the lattice folder is written as soon as it is
+    computed, before the forces, so that its memory is freed: docs/design.md §5).
 
     The objective is returned memory-mapped from its folder, also when just computed, and the computed arrays
     are dropped: the job holds only what it touches, and the last bits of the energies do not depend on whether
-    the run was resumed (they depend on the arrays' memory through the BLAS kernels).
+    the run was resumed (they depend on the arrays' memory through the BLAS kernels). Memory: the computed
+    Green's functions (2.7 GB for a seed case, most of it the kernels that only the objective's folder needs
+    again) are written, mapped back and freed before the forces and the anti-diagonal sums; the pages of the
+    mapped arrays are given back once read (:func:`dva_coupling.objective_tables.release_pages`).
     """
-    from dva_coupling.hosts.floor import FloorHostOptions
+    from dva_coupling.hosts.floor import floor_host_lattice
     from dva_coupling.objective import EnergyObjective, load_objective
-    from pip_tunnel.moving_frame.lattice import load_lattice, save_lattice
+    from dva_coupling.objective_tables import ReleasingPages, release_pages
+    from pip_tunnel.moving_frame.lattice import load_lattice, release_heap, save_lattice
 
     root = None if cache_root is None else Path(cache_root)
     path = None if root is None else root / "objective" / objective_key(case)
@@ -152,34 +158,38 @@ def objective_for(case, *, cache_root=None, progress=None, fresh=False, saves=No
         return obj, path
     lpath = None if root is None else root / "lattice" / lattice_key(case)
     lat = None if fresh else _cached(lpath, load_lattice, progress, "Green's functions")
-    sep, off, step = _kernel_grid(case.design)
     t0 = time.perf_counter()
-    options = FloorHostOptions(strip=_strip(case), floor_points=case.design.positions, f_max=case.f_max,
-                               tol=case.tol, max_separation=sep, offset_step=step, max_offset=off,
-                               track_class=case.track_class, train=case.train)
+    options = floor_options(case)
+    names = ("struct", "strip", "kernel_ff", "kernel_strip", "kernel_rails")
+    if lat is None and lpath is not None:
+        computed = floor_host_lattice(case.model, case.grid, options, progress=progress)
+        t1 = time.perf_counter()
+        save_lattice(computed, lpath)
+        # the folder just written, mapped: its files hold the computed arrays byte for byte (one <name>.npy per
+        # array, pip_tunnel.store.arrays); a later job verifies them when it loads the folder
+        lat = replace(computed, **{n: np.load(lpath / f"{n}.npy", mmap_mode="r") for n in names})
+        computed = None
+        release_heap()
+        if progress:
+            progress(f"Green's functions written to the cache and memory-mapped ({time.perf_counter() - t1:.0f} s)")
     obj = EnergyObjective(case.model, case.speed, grid=case.grid, seed=case.profile_seed,
                           excitation=case.excitation, options=options, lattice=lat, progress=progress)
     if progress:
         progress(f"Green's functions and forces: {time.perf_counter() - t0:.0f} s")
     if path is None:
-        if lpath is not None and lat is None:
-            save_lattice(obj.case.lattice, lpath)
         return obj, path
     t0 = time.perf_counter()
-    obj.save(path)
-    new_lattice, obj = (obj.case.lattice if lat is None else None), load_objective(path)
+    # the lattice's mapped arrays are read once more, for the objective's folder (the kernels): their pages are
+    # given back as they are written
+    with ReleasingPages([getattr(lat, n) for n in names]):
+        obj.save(path)
+    obj = lat = None  # the computed objective is freed before the saved one is mapped (else both live)
+    release_heap()
+    obj = load_objective(path)
+    # the strip field per bin was copied into the objective's own layout when mapped: its pages are given back
+    release_pages(obj.case.strip_resp)
     if progress:
         progress(f"energy objective written to the cache and memory-mapped ({time.perf_counter() - t0:.0f} s)")
-    if lpath is not None and new_lattice is not None:
-        # the kernels (most of the lattice's bytes) from the objective's folder, byte for byte the computed ones:
-        # the computed copies are freed now, and the write reads the pages the GA maps anyway
-        ker = obj.case.lattice
-        new_lattice = replace(new_lattice, kernel_ff=ker.kernel_ff, kernel_strip=ker.kernel_strip,
-                              kernel_rails=ker.kernel_rails)
-        if saves is None:
-            save_lattice(new_lattice, lpath)
-        else:
-            saves.submit("Green's functions", save_lattice, new_lattice, lpath)
     return obj, path
 
 
@@ -245,19 +255,9 @@ def velocity_levels(objective, layout):
     without, with_ : ndarray, shape (n_receivers, n_bands)
         Velocity levels [dB re 1e-9 m/s] at the strip's receivers.
     """
-    from train.bands import REF_VELOCITY_1E9, db_power, third_octave_bands
+    from dva_coupling.energy import velocity_band_levels
 
-    ms0, ms1 = objective.velocity_mean_square(layout)
-    f = objective.frequency
-    bands = third_octave_bands(max(1.0, f[0]), f[-1])
-    lv = []
-    for ms in (ms0, ms1):
-        out = np.zeros((ms.shape[1], len(bands)))
-        for i, (lo, hi) in enumerate(zip(bands.lower, bands.upper)):
-            sel = (f >= lo) & (f < hi)
-            out[:, i] = db_power(np.maximum(ms[sel].sum(axis=0), 1e-300), REF_VELOCITY_1E9**2)
-        lv.append(out)
-    return bands, lv[0], lv[1]
+    return velocity_band_levels(objective.frequency, *objective.velocity_mean_square(layout))
 
 
 #: the arrays of :class:`dva_coupling.energy.EnergyResult` kept by :func:`final_passby` (``t`` and the powers only
@@ -351,3 +351,108 @@ def evaluate_point(case, kind, layout, out_dir, *, cache_root=None, seed=None, l
         raise ValueError(f"evaluate_point kind must be 'layout' or 'design', got {kind!r}")
     out["seconds"] = time.perf_counter() - t0
     return out
+
+
+def strong_coupling_check(case, objective, layout, n, *, cache_root=None, store=None, key=None, progress=None):
+    """The insertion loss of ``layout`` under weak and strong coupling over ``n`` rail-profile realisations
+    (:func:`dva_coupling.strong.strong_insertion_loss`): what the main job reports beside the IL the GA
+    optimised (weak coupling, issue 20 item 4).
+
+    The profile seeds are p, ..., p + n − 1, p = ``case.profile_seed``: with the excitation "realisation" the
+    first is the profile the GA optimised on, whose strong IL is then computed exactly. The realisations need
+    the Green's functions in this process: taken from ``objective`` if it was built here, else loaded from
+    ``cache_root/lattice/<lattice_key(case)>`` (computed again, with a progress line, if the cache has lost
+    them) with the floor-host options of :func:`objective_for`.
+
+    Parameters
+    ----------
+    case : optim.cases.Case
+    objective : dva_coupling.EnergyObjective
+        The job's objective (expected or realisation; loaded from the cache or built in this process).
+    layout : tuple of dva_coupling.AbsorberRow
+    n : int
+        Realisations, 0 to :data:`dva_coupling.strong.MAX_SEEDS`; 0: nothing computed, None returned.
+    cache_root : path-like, optional
+        The job's cache root (where :func:`objective_for` keeps the Green's functions).
+    store : pip_tunnel.store.Store, optional
+        Where the result is kept (a rerun loads it instead of solving again); None: computed every time.
+    key : str, optional
+        Fingerprint of the objective (e.g. :func:`objective_key`); layout, seeds and tolerance are added here.
+    progress : callable(str), optional
+        A line per realisation with its ILs, time and the ETA of the rest.
+
+    Returns
+    -------
+    dva_coupling.strong.StrongInsertionLoss or None
+    """
+    from pip_tunnel import checks as chk
+
+    from dva_coupling.strong import MAX_SEEDS, StrongInsertionLoss, strong_insertion_loss
+
+    n = chk.integer("strong realisations", n, 0, MAX_SEEDS)
+    if n == 0:
+        return None
+    seeds = tuple(range(case.profile_seed, case.profile_seed + n))
+    tol = 1e-6
+    entry = None if store is None else fingerprint("strong-insertion-loss", key, tuple(layout), seeds, tol)
+    a = None if store is None else store.load(entry, "strong_il")
+    if a is not None:
+        if progress:
+            progress(f"strong coupling ({n} realisations): loaded from the cache")
+        return StrongInsertionLoss(tuple(int(s) for s in a["seeds"]), a["energy_J"], a["energy_weak_J"],
+                                   a["energy_strong_J"], a["iterations"], a["force_change"], float(a["tol"]))
+    base = objective
+    if getattr(objective, "model", None) is None or not hasattr(objective.case.lattice, "struct"):
+        base = realisation_objective(case, objective, seeds[0], cache_root=cache_root, progress=progress)
+    from dva_coupling.objective_tables import ReleasingPages
+
+    # the realisations read the memory-mapped Green's functions again and again: their pages are given back as
+    # they go (clean pages of the page cache, read again when needed), so the check adds little resident memory
+    with ReleasingPages(_mapped_tables(base)):
+        res = strong_insertion_loss(base, layout, seeds, tol=tol, progress=progress)
+    if store is not None:
+        store.save(entry, "strong_il", {"seeds": np.asarray(seeds, np.int64), "energy_J": res.energy_J,
+                                        "energy_weak_J": res.energy_weak_J, "energy_strong_J": res.energy_strong_J,
+                                        "iterations": np.asarray(res.iterations, np.int64),
+                                        "force_change": res.force_change, "tol": np.float64(tol)})
+    return res
+
+
+def floor_options(case):
+    """The :class:`~dva_coupling.hosts.floor.FloorHostOptions` of ``case`` (strip, candidate positions, band,
+    kernel grids, FRA class, train): what :func:`objective_for` builds its objective with."""
+    from dva_coupling.hosts.floor import FloorHostOptions
+
+    sep, off, step = _kernel_grid(case.design)
+    return FloorHostOptions(strip=_strip(case), floor_points=case.design.positions, f_max=case.f_max, tol=case.tol,
+                            max_separation=sep, offset_step=step, max_offset=off, track_class=case.track_class,
+                            train=case.train)
+
+
+def realisation_objective(case, objective, seed: int, *, cache_root=None, progress=None):
+    """The objective of ``case`` for one rail-profile realisation (profile ``seed``), reusing the Green's
+    functions: those of ``objective`` if it was built in this process, else the lattice in
+    ``cache_root/lattice/<lattice_key(case)>`` (computed again, with a progress line, if the cache lost it)."""
+    from dva_coupling.objective import EnergyObjective
+    from pip_tunnel.moving_frame.lattice import load_lattice
+
+    if getattr(objective, "model", None) is not None and hasattr(objective.case.lattice, "struct"):
+        return objective.with_excitation("realisation", seed=seed)
+    lpath = None if cache_root is None else Path(cache_root) / "lattice" / lattice_key(case)
+    lat = None if lpath is None else _cached(lpath, load_lattice, progress, "Green's functions")
+    if lat is None and progress:
+        progress("the Green's functions are not in the cache; computing them again")
+    from dva_coupling.objective_tables import release_pages
+
+    out = EnergyObjective(case.model, case.speed, grid=case.grid, seed=seed, excitation="realisation",
+                          options=floor_options(case), lattice=lat, progress=progress if lat is None else None)
+    for a in _mapped_tables(out):  # read once for the forces and sums: their pages are given back
+        release_pages(a)
+    return out
+
+
+def _mapped_tables(objective) -> list:
+    """The memory-mapped arrays of ``objective``'s Green's functions (those of a lattice loaded from the cache)."""
+    lat = objective.case.lattice
+    names = ("struct", "strip", "kernel_ff", "kernel_strip", "kernel_rails")
+    return [a for a in (getattr(lat, n, None) for n in names) if getattr(a, "_mmap", None) is not None]

@@ -113,8 +113,19 @@ def test_objective_for_fresh_calls_no_loader(tmp_path, monkeypatch):
         kernel_ff: object = None
         kernel_strip: object = None
         kernel_rails: object = None
+        struct: object = None
+        strip: object = None
 
-    reloaded = types.SimpleNamespace(case=types.SimpleNamespace(lattice=FakeLattice("ff", "strip", "rails")))
+    names = ("struct", "strip", "kernel_ff", "kernel_strip", "kernel_rails")
+
+    def fake_save_lattice(lat, path):  # the folder format's one file per array, which objective_for maps back
+        calls["saved"].append(path)
+        path.mkdir(parents=True, exist_ok=True)
+        for n in names:
+            np.save(path / f"{n}.npy", np.zeros(3))
+
+    reloaded = types.SimpleNamespace(case=types.SimpleNamespace(lattice=FakeLattice("ff", "strip", "rails"),
+                                                                strip_resp=np.zeros(3)))
 
     class FakeObjective:
         def __init__(self, *args, lattice=None, **kw):
@@ -131,14 +142,22 @@ def test_objective_for_fresh_calls_no_loader(tmp_path, monkeypatch):
     monkeypatch.setattr(workflow, "_cached", fake_cached)
     monkeypatch.setattr(objective_mod, "EnergyObjective", FakeObjective)
     monkeypatch.setattr(objective_mod, "load_objective", lambda path: calls.__setitem__("loaded", 1) or reloaded)
-    monkeypatch.setattr(lattice_mod, "save_lattice", lambda lat, path: calls["saved"].append(path))
+    import dva_coupling.hosts.floor as floor_mod
+
+    def fake_lattice(*args, **kw):
+        calls["computed"] += 1
+        return FakeLattice()
+
+    monkeypatch.setattr(lattice_mod, "save_lattice", fake_save_lattice)
+    monkeypatch.setattr(floor_mod, "floor_host_lattice", fake_lattice)
     case = load_case("H25", quick=True)
     obj, path = workflow.objective_for(case, cache_root=tmp_path, fresh=True)
-    assert calls["cached"] == [] and calls["computed"] == 1 and obj is reloaded
-    # the objective first (the GA runs on it, memory-mapped), then the lattice with the objective's kernels
-    assert [p.parent.name for p in calls["saved"]] == ["objective", "lattice"]
+    # the lattice computed once, the objective on it (FakeObjective counts too)
+    assert calls["cached"] == [] and calls["computed"] == 2 and obj is reloaded
+    # the lattice first (written, mapped back and freed before the forces), then the objective
+    assert [p.parent.name for p in calls["saved"]] == ["lattice", "objective"]
     obj, _ = workflow.objective_for(case, cache_root=tmp_path)
-    assert obj == "cached objective" and calls["computed"] == 1
+    assert obj == "cached objective" and calls["computed"] == 2
 
 
 def test_run_job_passes_fresh_to_the_objective_and_the_ga(tmp_path, monkeypatch):

@@ -26,7 +26,7 @@ import numpy as np
 
 from pip_tunnel import checks as chk
 from pip_tunnel.moving_frame.greens import structural_k_window
-from pip_tunnel.moving_frame.lattice import SOIL_PARITY, LatticeGreens, LatticeSpec, lattice_greens
+from pip_tunnel.moving_frame.lattice import SOIL_PARITY, LatticeGreens, LatticeSpec, lattice_greens, release_heap
 from pip_tunnel.moving_frame import MovingFrameGrid
 from pip_tunnel.presets import SEED_FLOOR_POINTS
 from pip_tunnel.track import kelvin_receptance
@@ -37,7 +37,8 @@ from train.unevenness import moving_frame_psd, profile_spectrum, rail_profiles
 
 from dva_coupling.energy import Strip, strip_weights
 
-__all__ = ["FloorHostCase", "FloorHostOptions", "precompute_floor_host", "rail_tail_at_x0", "FRA_MAX_WAVELENGTH"]
+__all__ = ["FloorHostCase", "FloorHostOptions", "precompute_floor_host", "floor_host_lattice", "rail_tail_at_x0",
+           "FRA_MAX_WAVELENGTH"]
 
 #: upper wavelength limit of the FRA fit, 1000 ft [m] (docs/theory.md §6)
 FRA_MAX_WAVELENGTH = 304.8
@@ -226,8 +227,46 @@ def precompute_floor_host(model, grid: MovingFrameGrid, options: FloorHostOption
     chk.one_of("excitation", excitation, EXCITATIONS)
     seed = chk.integer("seed", seed, 0)
     train = Train.preset("seed003") if opt.train is None else opt.train
-    strip, f_max, tol, track_class = opt.strip, opt.f_max, opt.tol, opt.track_class
+    strip, track_class, ys = opt.strip, opt.track_class, opt.floor_points
     t0 = time.perf_counter()
+    spec = _lattice_spec(model, grid, opt, naive_kernels, lattice)
+    wmax, kst = spec.omega_tilde_max, spec.k_struct
+    if lattice is not None:
+        if lattice.spec != spec and not (naive_kernels is False and lattice.spec == replace(spec, naive_kernels=True)):
+            raise ValueError("precompute_floor_host: the given lattice was computed for another grid, band, strip, "
+                             "floor positions or kernel grid")
+        lat = lattice
+    else:
+        lat = _lattice(model, spec, opt, progress)
+    forces, unev = _forces(model, grid, train, lat, excitation, track_class, seed, wmax)
+    if progress:
+        progress(f"wheel/rail forces ({excitation}): {time.perf_counter() - t0:.0f} s")
+    resp = _antidiagonal_responses(lat, grid, train, forces, ys, excitation, track_class, model.track)
+    release_heap()  # the forces' and sums' temporaries, freed, back to the system (not kept in the heap)
+    M = spec.m_max
+    omega = grid.domega * np.arange(1, M + 1)
+    meta = dict(lat.meta, seconds_total=time.perf_counter() - t0, omega_tilde_max=wmax, k_struct=kst)
+    return FloorHostCase(lat, grid, strip, excitation, omega, resp["k"], resp["floor"], resp["strip"],
+                         resp["rails"], resp["weight"], forces, strip_weights(strip, omega, grid.domega), meta,
+                         model, train, unev)
+
+
+def floor_host_lattice(model, grid: MovingFrameGrid, options: FloorHostOptions | None = None, *,
+                       naive_kernels: bool = False, progress=None) -> LatticeGreens:
+    """The Green's functions on the lattice that :func:`precompute_floor_host` computes when it is given none
+    (the same values): for a caller that keeps them elsewhere first (e.g. writes them to a cache and maps them,
+    so that they are not in memory during the forces and the anti-diagonal sums) and passes them as ``lattice``."""
+    if not isinstance(grid, MovingFrameGrid):
+        raise ValueError(f"grid must be a MovingFrameGrid, got {type(grid).__name__}")
+    opt = FloorHostOptions() if options is None else options
+    if not isinstance(opt, FloorHostOptions):
+        raise ValueError(f"options must be a FloorHostOptions, got {type(opt).__name__}")
+    return _lattice(model, _lattice_spec(model, grid, opt, naive_kernels, None), opt, progress)
+
+
+def _lattice_spec(model, grid, opt, naive_kernels, lattice) -> LatticeSpec:
+    """The :class:`LatticeSpec` of a case (the structural window from ``lattice`` if given: it carries it)."""
+    strip, f_max, tol = opt.strip, opt.f_max, opt.tol
     v = grid.speed
     if v >= model.soil.s_speed:
         raise ValueError(f"train speed {v} m/s must be below the soil's shear-wave speed {model.soil.s_speed:.4g} m/s")
@@ -237,28 +276,16 @@ def precompute_floor_host(model, grid: MovingFrameGrid, options: FloorHostOption
     # the structural window is a property of the model and grid: a given lattice carries it
     kst = lattice.spec.k_struct if lattice is not None else structural_k_window(
         model, v, wmax, float(np.max(np.abs(grid.k))), tol, ys, ys)
-    spec = LatticeSpec(grid, ys, tuple((strip.radius, t) for t in strip.thetas), wmax, 2 * math.pi * f_max, kst,
+    return LatticeSpec(grid, ys, tuple((strip.radius, t) for t in strip.thetas), wmax, 2 * math.pi * f_max, kst,
                        seps, offs, tol=tol, naive_kernels=naive_kernels)
-    if lattice is not None:
-        if lattice.spec != spec and not (naive_kernels is False and lattice.spec == replace(spec, naive_kernels=True)):
-            raise ValueError("precompute_floor_host: the given lattice was computed for another grid, band, strip, "
-                             "floor positions or kernel grid")
-        lat = lattice
-    else:
-        if progress:
-            progress(f"Green's functions on the lattice: {spec.n_struct_rows} k rows, {spec.m_max} fixed-frame "
-                     f"columns to {f_max:g} Hz, {len(ys)} floor positions, {len(strip.thetas)} strip receivers")
-        lat = lattice_greens(model, spec, progress=progress)
-    forces, unev = _forces(model, grid, train, lat, excitation, track_class, seed, wmax)
+
+
+def _lattice(model, spec, opt, progress) -> LatticeGreens:
     if progress:
-        progress(f"wheel/rail forces ({excitation}): {time.perf_counter() - t0:.0f} s")
-    resp = _antidiagonal_responses(lat, grid, train, forces, ys, excitation, track_class, model.track)
-    M = spec.m_max
-    omega = grid.domega * np.arange(1, M + 1)
-    meta = dict(lat.meta, seconds_total=time.perf_counter() - t0, omega_tilde_max=wmax, k_struct=kst)
-    return FloorHostCase(lat, grid, strip, excitation, omega, resp["k"], resp["floor"], resp["strip"],
-                         resp["rails"], resp["weight"], forces, strip_weights(strip, omega, grid.domega), meta,
-                         model, train, unev)
+        progress(f"Green's functions on the lattice: {spec.n_struct_rows} k rows, {spec.m_max} fixed-frame "
+                 f"columns to {opt.f_max:g} Hz, {len(opt.floor_points)} floor positions, {len(opt.strip.thetas)} "
+                 "strip receivers")
+    return lattice_greens(model, spec, progress=progress)
 
 
 def rail_tail_at_x0(track, grid: MovingFrameGrid, g, m, q_max: int, J: int) -> np.ndarray:
@@ -322,8 +349,10 @@ def _antidiagonal_responses(lat, grid, train, forces, ys, excitation, track_clas
         if J_s >= 0:
             par = np.where(ps[None, None, :] < 0, SOIL_PARITY[:, None, None], 1)   # (6, 1, 2J_s+1)
             for r in range(2):
-                tab = lat.strip[:, :, r][:, :, np.abs(ps)[None, :], m[:, None]]     # (n_θ, 6, M, 2J_s+1)
-                strip[e] += (tab * par[None] * gm[r][:, sel_s][None, None]).astype(np.complex64)
+                gs = gm[r][:, sel_s]
+                for t in range(strip.shape[1]):  # per receiver: the same elementwise products, 1/n_θ the temporaries
+                    tab = lat.strip[t, :, r][:, np.abs(ps)[None, :], m[:, None]]         # (6, M, 2J_s+1)
+                    strip[e, t] += (tab * par * gs[None]).astype(np.complex64)
     if excitation == "expected":
         w = np.zeros(grid.n)
         nz = grid.omega != 0

@@ -235,7 +235,8 @@ TABLES = (
 )
 
 _TOP_KEYS = ("name", "base", "quick")
-_TOP_TABLES = tuple(t.path for t in TABLES if "." not in t.path) + ("ground",)  # [ground]: optim.cases.ground_io
+#: [ground]: optim.cases.ground_io; [assessment]: optim.cases.assessment_io
+_TOP_TABLES = tuple(t.path for t in TABLES if "." not in t.path) + ("ground", "assessment")
 _SUBTABLES = {"track": ("rail", "fastener")}
 #: "Class.field" in a dataclass message -> dotted case-file key
 _TOKENS = {k.token: f"{t.path}.{k.name}" for t in TABLES for k in t.keys}
@@ -245,5 +246,5 @@ _TOKENS.update({"MovingFrameGrid.n": "run.grid_n", "MovingFrameGrid.dt": "run.gr
                 "TunnelInGround.axis_depth": "ground.axis_depth_m", "TunnelInGround.model": "ground",
                 "GroundSpec.axis_depth": "ground.axis_depth_m", "GroundSpec.halfspace": "ground.halfspace",
                 "GroundSpec.layers": "ground.layers", "GroundSpec.surface_receivers": "ground.surface_receivers_y_m",
-                "Case.ground": "ground"})
+                "Case.ground": "ground", "Case.assessment": "assessment", "AssessmentSpec.points": "assessment.points"})
 _TOKEN_RE = re.compile(r"\b([A-Z][A-Za-z]+\.[a-z_]+)\b")

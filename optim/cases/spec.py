@@ -26,6 +26,7 @@ from pip_tunnel.moving_frame import MovingFrameGrid
 from pip_tunnel.presets import GROUND_SUFFIX, SEED_CASES, SEED_FLOOR_POINTS, seed_case, seed_case_speed
 from train import Train
 
+from optim.cases.assessment import AssessmentSpec
 from optim.cases.ground import GroundSpec
 from optim.outputs import check_nonnegative_int
 
@@ -364,6 +365,9 @@ class Case:
     ground : GroundSpec or None
         The model placed in a layered half-space (section [ground]), for the pass-by at the surface; None: the
         full-space model only.
+    assessment : AssessmentSpec or None
+        Where the vibration is judged and against what (section [assessment]: ground receivers, metrics and
+        limits; :mod:`optim.assessment`); needs ``ground``, and every receiver outside the lining. None: none.
 
     Notes
     -----
@@ -389,6 +393,7 @@ class Case:
     concrete_loss_factor: float | None = None
     tol: float = 1e-4
     ground: GroundSpec | None = None
+    assessment: AssessmentSpec | None = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not re.fullmatch(r"[A-Za-z0-9_-]{1,64}", self.name):
@@ -455,6 +460,8 @@ class Case:
             if not isinstance(self.ground, GroundSpec):
                 raise ValueError(f"Case.ground must be a GroundSpec or None, got {type(self.ground).__name__}")
             self.ground.tunnel(self.model)  # the lining inside one layer, the case's soil around it
+        if self.assessment is not None:
+            self._check_assessment()
         d = self.design
         if d.f_max > self.f_max:
             raise ValueError(f"DesignSpace.f_max must be <= Case.f_max = {self.f_max!r} Hz (the absorbers must be "
@@ -463,6 +470,22 @@ class Case:
         if math.ceil(d.f_min / df - 1e-9) * df > d.f_max * (1.0 + 1e-12):
             raise ValueError(f"DesignSpace.f_min, DesignSpace.f_max: the band [{d.f_min!r}, {d.f_max!r}] Hz holds none "
                              f"of the grid's frequencies k/(Case.grid_n Case.grid_dt) = k {df:.6g} Hz; widen it")
+
+    def _check_assessment(self) -> None:
+        a = self.assessment
+        if not isinstance(a, AssessmentSpec):
+            raise ValueError(f"Case.assessment must be an AssessmentSpec or None, got {type(a).__name__}")
+        if self.ground is None:
+            raise ValueError("Case.assessment needs Case.ground: the assessment receivers are ground receivers "
+                             "('ground', y, z) of the pass-by in a ground; add a [ground] section (or start from "
+                             "base = \"H25G\", ...), got no ground")
+        d, r_out = self.ground.axis_depth, self.model.tunnel.outer_radius
+        for name, y, z in a.receivers():
+            r = math.hypot(y, z - d)
+            if not r > r_out:
+                raise ValueError(f"AssessmentSpec.points: receiver {name!r} at y = {y:g} m, z = {z:g} m is {r:.4g} m "
+                                 f"from the tunnel axis (depth {d:g} m), inside the lining (outer radius "
+                                 f"{r_out:g} m); move it into the soil")
 
     # ---- derived --------------------------------------------------------------------------------------
     @property

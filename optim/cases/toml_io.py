@@ -3,7 +3,8 @@
 Top-level keys ``name``, ``base`` (start from a preset: H20, H25, S20, S25, then override any key) and ``quick``
 (with base: the preset's coarse variant); tables [soil] [tunnel] [floor] [track] [track.rail] [track.fastener]
 [train] [run] [unevenness] [strip] [design] [ga] (:data:`TABLES`; ``tunnelvib case --example`` prints them all)
-and the optional [ground] with [[ground.layers]] and [ground.halfspace] (:mod:`optim.cases.ground_io`).
+the optional [ground] with [[ground.layers]] and [ground.halfspace] (:mod:`optim.cases.ground_io`) and the optional
+[assessment] with its sub-tables (:mod:`optim.cases.assessment_io`; it needs [ground]).
 Key names carry the SI unit after the quantity, ``_per_`` for a division (``density_kg_per_m3``,
 ``damping_Ns_per_m``, ``f_max_Hz``); angles are in degrees (``theta_min_deg``); dimensionless quantities
 (``poisson_ratio``, ``damping_ratio_p``, ``loss_factor``) and counts (``grid_n``) have no suffix. An absent
@@ -26,6 +27,7 @@ from pip_tunnel.materials import Soil, Tunnel
 from pip_tunnel.track import Fastener, Rail, Track
 from train import Train, Vehicle
 
+from optim.cases.assessment_io import assessment_from_dict, assessment_to_dict, assessment_toml_lines
 from optim.cases.ground_io import ground_from_dict, ground_to_dict, ground_toml_lines
 from optim.cases.schema import _SUBTABLES, _TOKEN_RE, _TOKENS, _TOP_KEYS, _TOP_TABLES, TABLES, _Key, _Table
 from optim.cases.spec import PRESETS, Case, CaseError, DesignSpace, GASettings, StripSpec, _describe, _nearest
@@ -205,6 +207,7 @@ def _case_from_dict(d, default_name) -> Case:
     merged = _merge(preset_dict(base, quick), d) if base is not None else d
     args = {t.path: _read_table(d, merged, t, base is not None) for t in TABLES}
     ground = ground_from_dict(merged.get("ground"))
+    assessment = assessment_from_dict(merged.get("assessment"))
     name = merged.get("name") if "name" in d else (default_name or base or "case")
     if not isinstance(name, str):
         raise CaseError(f"name must be a string of 1-64 letters, digits, '_' or '-', got {_describe(name)}", key="name")
@@ -225,7 +228,7 @@ def _case_from_dict(d, default_name) -> Case:
     design = _build("design", DesignSpace, **args["design"])
     ga = _build("ga", GASettings, **args["ga"])
     case = _build("run", Case, name=name, model=model, train=train, strip=strip, design=design, ga=ga, **run,
-                  **args["unevenness"], ground=ground)
+                  **args["unevenness"], ground=ground, assessment=assessment)
     _check_loss_factors(d)
     return case
 
@@ -285,6 +288,8 @@ def case_to_dict(case: Case) -> dict:
         (out[parent] if parent else out)[leaf or t.path] = tab
     if case.ground is not None:
         out["ground"] = ground_to_dict(case.ground)
+    if case.assessment is not None:
+        out["assessment"] = assessment_to_dict(case.assessment)
     return out
 
 
@@ -358,6 +363,7 @@ def case_to_toml(case: Case, *, comments: bool = True, header: str | None = None
             elif comments:
                 lines.append(f"# {k.name} = {_toml_value(k.example)}")
     lines += ground_toml_lines(case.ground, comments, _toml_value, _comment)
+    lines += assessment_toml_lines(case.assessment, comments, _toml_value, _comment)
     return "\n".join(lines) + "\n"
 
 

@@ -30,8 +30,11 @@ from pip_tunnel.moving_frame.windows import barycentric_matrix
 
 __all__ = ["GroundLattice", "ground_lattice", "lattice_error", "MIRROR_COMPONENTS", "MIRROR_LOADS"]
 
-#: rounding estimate of the cavity's basis [-] above which :func:`ground_lattice` warns (the pass-by's default tol)
-ROUNDING_WARN = 1e-4
+#: rounding estimate of the cavity's basis [-] above which :func:`ground_lattice` warns: 1e-2, the size of the
+#: lattice's own interpolation error near the fronts (docs/theory.md "Pass-by at the surface"); a smaller loss
+#: (1e-4 - 1e-3 at the lowest ω nodes of the seed cases) changes nothing a user can see or act on, and is kept
+#: in ``meta["cavity_rounding_max"]``
+ROUNDING_WARN = 1e-2
 #: x-mirror signs of (u_x, u_y, u_z) and of the line loads l = 4 e + (F_r, F_θ, F_x, M)
 MIRROR_COMPONENTS = np.array([-1.0, 1.0, 1.0])
 MIRROR_LOADS = np.tile([1.0, 1.0, -1.0, 1.0], 2)

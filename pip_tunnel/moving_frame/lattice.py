@@ -43,14 +43,16 @@ from pip_tunnel.moving_frame.kx_integrals import fit_residues, kernel_transform,
 from pip_tunnel.moving_frame.grid import MovingFrameGrid
 from pip_tunnel.track import kelvin_receptance
 
-__all__ = ["LatticeSpec", "LatticeGreens", "lattice_greens", "SOIL_PARITY", "save_lattice", "load_lattice"]
+__all__ = ["LatticeSpec", "LatticeGreens", "lattice_greens", "SOIL_PARITY", "save_lattice", "load_lattice",
+           "release_heap"]
 
 
 #: k-parity P of the soil components (u_r, u_θ, u_x, t_r, t_θ, t_x) under x → −x
 SOIL_PARITY = np.array([1, 1, -1, 1, 1, -1])
 #: a posteriori check of an interpolated row: largest error at the check points relative to the row's peak
 INTERP_TOL = 1e-4
-#: lattice columns evaluated per model call
+#: lattice columns evaluated per model call (the last bits of the strip values depend on the points grouped in one
+#: model call: 24 columns gave other bits, measured; keep it)
 COLUMNS_PER_CHUNK = 48
 
 
@@ -317,7 +319,8 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
         kcols = [m for m in cols if m <= M]
         # column buffers filled point by point: k first in memory (contiguous writes), used k last (views)
         buf_st = {m: np.moveaxis(np.zeros((J + 1, nR, len(sources)), complex), 0, -1) for m in kcols}
-        buf_so = {m: np.moveaxis(np.zeros((J_soil + 1, n_s, 6, n_y), complex), 0, -1) for m in kcols}
+        lines = loads = None
+        soil_cols = {}                       # column m -> its soil points' slice of the soil call (j ascending)
         pts, soil_pts = [], []
         for m in cols:
             js = direct_rows[(direct_rows >= max(0, m - Q)) & (direct_rows <= min(J, m + Q))]
@@ -339,11 +342,13 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
                 if jj[i] not in interp_set:
                     buf_st[mm[i]][:, :, jj[i]] = st[:, :, i]
             if with_soil:
-                lines, loads = so  # (nQ, 6, 8, P), (8, nS, P)
-                field_ = _soil_field(lines, loads)  # (nQ, 6, nS, P)
-                strip[:, :, :, jj, mm] = field_[:, :, :2].astype(np.complex64)
-                for i in range(jj.size):
-                    buf_so[mm[i]][..., jj[i]] = field_[:, :, 2:, i]
+                # the factored soil output, (nQ, 6, 8, P) and (8, nS, P), 8/nS of the field: the field of a
+                # column's points is formed when its kernels are (the points of a column are contiguous)
+                lines, loads = so
+                starts = np.flatnonzero(np.r_[True, mm[1:] != mm[:-1]])
+                for a, b in zip(starts, np.r_[starts[1:], mm.size]):
+                    soil_cols[int(mm[a])] = (slice(int(a), int(b)), jj[a:b])
+            del st, so  # the structural outputs are in the buffers: freed before the next model call
         if kcols and rows_i.size:  # interpolated rows at this chunk's kernel columns, one call per row
             wk = g.domega * np.array(kcols, float)
             for n, j in enumerate(rows_i):
@@ -359,19 +364,52 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
         ext = _refine_chunk(model, g, infos, J_ms, kgrid, sources, structural, soil, n_y)
         for m in kcols:
             n_refine += infos[m][1].size
-            _column_kernels(spec, m, kgrid, J_ms[m], buf_st[m], buf_so[m][..., : J_ms[m] + 1], infos[m],
+            # the column's soil field from floor sources, k first in memory (the layout the kernels were always
+            # given), and its rail-source part into the strip table
+            so_m = np.moveaxis(np.zeros((J_soil + 1, n_s, 6, n_y), complex), 0, -1)
+            if m in soil_cols:
+                sl, js_m = soil_cols[m]
+                field_ = _soil_field(lines[..., sl], loads[..., sl])  # (nQ, 6, nS, n_m)
+                strip[:, :, :, js_m, m] = field_[:, :, :2].astype(np.complex64)
+                so_m[..., js_m] = field_[:, :, 2:]
+                del field_
+            so_m = so_m[..., : J_ms[m] + 1]
+            _column_kernels(spec, m, kgrid, J_ms[m], buf_st[m], so_m, infos[m],
                             ext[m][0], ext[m][1], kernel_ff, kernel_strip, kernel_rails, poles_all)
             if naive is not None:
                 empty = (np.zeros(0, complex), np.zeros(0), None, None)
-                _column_kernels(spec, m, kgrid, J_ms[m], buf_st[m], buf_so[m][..., : J_ms[m] + 1], empty,
+                _column_kernels(spec, m, kgrid, J_ms[m], buf_st[m], so_m, empty,
                                 ext[m][0][..., :0], ext[m][1][..., :0], *naive, [])
+            del so_m, buf_st[m]          # a column's buffers are freed as soon as its kernels are done
+        # this chunk's samples are freed before the next chunk allocates its own buffers (else both live)
+        del buf_st, lines, loads, infos, ext
         if progress and (ic + 1) % max(1, len(chunks) // 10) == 0:
             progress(f"lattice: columns {cols[-1] + 1}/{m_struct + 1}, {n_points} points, "
                      f"{time.perf_counter() - t0:.0f} s")
+    del nodes_i, cheb
+    release_heap()  # the chunks' buffers, freed, would otherwise stay in the process's heap (~0.3 GB for H25)
     meta = {"points": n_points, "refinement_points": n_refine, "interpolated_rows": int(rows_i.size),
             "direct_rows": int(direct_rows.size), "seconds": time.perf_counter() - t0, "J_soil": J_soil}
     return LatticeGreens(spec, labels, struct, strip, kernel_ff, kernel_strip, kernel_rails, poles_all, meta,
                          *(naive or (None, None, None)))
+
+
+def release_heap() -> None:
+    """Give the free memory of the C heap back to the system (glibc ``malloc_trim``; elsewhere nothing): the
+    many per-column buffers of a lattice, freed, stay in the heap otherwise (measured 0.3 GB for H25)."""
+    global _TRIM
+    if _TRIM is None:
+        try:
+            import ctypes
+
+            _TRIM = ctypes.CDLL("libc.so.6").malloc_trim
+        except (OSError, AttributeError):
+            _TRIM = False
+    if _TRIM:
+        _TRIM(0)
+
+
+_TRIM = None
 
 
 def _refine_chunk(model, g, infos, J_ms, kgrid, sources, structural, soil, n_y):

@@ -118,3 +118,37 @@ def test_energies_do_not_depend_on_what_was_evaluated_before(quick_objective):
     for y, l in ((-2.95, 1.5), (0.05, 4.5), (-2.95, 8.0)):
         fresh.energy(AbsorberRow(Absorber(800.0, 31.0, 20e3), y=y, spacing=l, count=15))
     assert fresh.energy(ROW) == quick_objective.energy(ROW)
+
+
+@pytest.mark.parametrize("reading", ["K_d", "no_1_over_v"])
+def test_evaluate_agrees_with_energy_for_every_reading(quick_objective, reading):
+    """evaluate() (bin sums Y, Q = D C_zz Dᴴ of the expected pass-by) and energy() (the geometry tables) are two
+    computations of E′: they agree to 1e-8 for the readings of the seed's equations too (no_1_over_v scales the
+    floor response by v in both)."""
+    obj = quick_objective.with_excitation("expected", reading=reading)
+    r = obj.evaluate(ROW)
+    assert r.energy == pytest.approx(obj.energy(), rel=1e-10)
+    assert r.energy_with == pytest.approx(obj.energy(ROW), rel=1e-8)
+
+
+def test_expected_velocity_mean_square_equals_the_per_bin_sum(quick_objective):
+    """velocity_mean_square (per-frequency bin sums) against the plain per-bin computation: the absorber forces
+    f = D z of every moving-frame bin, u = u⁰ + A f at the strip, E|V|² = Σ_bins w |ω u|² (2Δf/T)."""
+    obj = quick_objective
+    ms0, ms1 = obj.velocity_mean_square(ROW)
+    g, _, ks = obj._geometry_and_stiffness(ROW)
+    c = obj.case
+    J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
+    n_a = ks.shape[1]
+    D = ks[:, :, None] * np.linalg.inv(np.eye(n_a)[None] - g["H"] * ks[:, None, :])
+    z = np.stack([c.floor_resp[:, i] * np.exp(-1j * c.k * x) for i, x in zip(g["iy"], g["xd"])], -1)
+    ua = np.einsum("mta,empa->etmp", g["A"][:, :, 0], np.einsum("mab,empb->empa", D, z))
+    u0 = np.zeros_like(ua)
+    u0[..., J - Js: J + Js + 1] = c.strip_resp[:, :, 0]
+    fac = 2.0 * (c.grid.domega / (2 * math.pi)) / c.grid.duration * c.omega[:, None] ** 2
+    ref0 = fac * np.einsum("emp,etmp->mt", c.weight, np.abs(u0) ** 2)
+    ref1 = fac * np.einsum("emp,etmp->mt", c.weight, np.abs(u0 + ua) ** 2)
+    # 1e-8: the tables sum complex64 products in another order (storage rounding 6e-8 per value)
+    assert np.max(np.abs(ms0 - ref0)) <= 1e-8 * np.max(ref0)
+    assert np.max(np.abs(ms1 - ref1)) <= 1e-8 * np.max(ref1)
+    assert np.max(np.abs(ms1 - ms0)) > 1e-3 * np.max(ref0)   # the row changes the levels

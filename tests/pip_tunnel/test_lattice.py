@@ -17,6 +17,7 @@ from pip_tunnel.moving_frame.lattice import SOIL_PARITY, LatticeSpec, lattice_gr
 from pip_tunnel.moving_frame import MovingFrameGrid
 from pip_tunnel.moving_frame.greens import moving_frame_greens, structural_k_window
 from pip_tunnel.presets import seed_case
+from tests.references.graded_quadrature import graded_nodes
 
 YS = (2.95, -1.05, 0.25)
 SEP = tuple(np.arange(0.0, 60.1, 4.5))
@@ -37,23 +38,12 @@ def quick_lattice():
 
 
 def _reference(model, w, poles, K, x, receiver):
-    edges = set(np.linspace(0, K, int(K / 0.01) + 1))
-    for z in poles:
-        for s in (0, 1, 2, 4, 8, 16, 32, 64):
-            for sg in (-1, 1):
-                e = z.real + sg * s * abs(z.imag)
-                if 0 < e < K:
-                    edges.add(e)
-    edges = np.array(sorted(edges))
-    gx, gw = np.polynomial.legendre.leggauss(8)
-    h = 0.5 * (edges[1:] - edges[:-1])
-    kq = ((edges[1:] + edges[:-1]) / 2)[:, None] + h[:, None] * gx[None]
-    wq = (h[:, None] * gw[None]).ravel()
-    g = model.greens(kq.ravel(), np.full(kq.size, w), [("floor", 2.95)], [receiver])
+    kq, wq = graded_nodes(K, poles)
+    g = model.greens(kq, np.full(kq.size, w), [("floor", 2.95)], [receiver])
     vals = g[receiver, ("floor", 2.95)]
     if vals.ndim > 1:
-        return vals, kq.ravel(), wq
-    return (vals * wq) @ np.cos(np.outer(kq.ravel(), x)) / math.pi
+        return vals, kq, wq
+    return (vals * wq) @ np.cos(np.outer(kq, x)) / math.pi
 
 
 def test_lattice_values_are_model_values(quick_lattice):
