@@ -219,6 +219,19 @@ class GeometryTables:
                 release_pages(c.floor_resp[e], i)
 
 
+    def release_tables(self) -> None:
+        """Drop every cached geometry table (the GA's; they are rebuilt on demand, with the same values) and give
+        back the pages of the memory-mapped case arrays: for a caller that goes on to other work with the
+        objective kept (e.g. the main job's strong-coupling check after its GA)."""
+        self._geo.clear()
+        self._zcache.clear()
+        self._qcache.clear()
+        self.__dict__.pop("_resident", None)
+        c = self.case
+        for a in (c.lattice.kernel_ff, c.lattice.kernel_strip, c.lattice.kernel_rails, c.floor_resp, c.strip_resp):
+            release_pages(a)
+
+
 class _Geometry(dict):
     """One geometry's tables. The strip field per unit absorber force "A" (the largest: 20 MB on the seed grid for
     15 absorbers) is built again on first access (evaluate, velocity_mean_square, dva_coupling.strong) and kept

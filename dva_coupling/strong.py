@@ -227,8 +227,10 @@ def _responses(c, forces, iy, xd, train, tabs=None):
     par = np.where(ps[None, None, :] < 0, SOIL_PARITY[:, None, None], 1)
     s0 = np.zeros((c.strip_resp.shape[1], 6, m.size), complex)
     for r in range(2):
-        tab = lat.strip[:, :, r][:, :, np.abs(ps)[None, :], m[:, None]]
-        s0 += np.sum(tab * par[None] * gm[r][:, sel][None, None], axis=-1)
+        g_r = gm[r][:, sel][None]
+        for t in range(s0.shape[0]):  # one strip receiver at a time: (6, M, n_ps) temporaries, not n_θ times that
+            tab = lat.strip[t, :, r][:, np.abs(ps)[None, :], m[:, None]]
+            s0[t] += np.sum(tab * par * g_r, axis=-1)
     return z0, np.moveaxis(s0, -1, 0), rails
 
 

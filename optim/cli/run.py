@@ -151,6 +151,8 @@ def design_job(cfg: DesignConfig, out_dir, *, fresh: bool = False, log: TextIO |
     if n_strong:
         from optim.workflow import strong_coupling_check
 
+        obj.release_tables()  # the GA's geometry tables (up to 1 GB) are not needed by the check
+
         with progress.stage(f"strong coupling of the optimum over {n_strong} profile realisations"):
             try:
                 strong = strong_coupling_check(case, obj, layout, n_strong, cache_root=cache, store=store, key=key,

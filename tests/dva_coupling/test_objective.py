@@ -152,3 +152,14 @@ def test_expected_velocity_mean_square_equals_the_per_bin_sum(quick_objective):
     assert np.max(np.abs(ms0 - ref0)) <= 1e-8 * np.max(ref0)
     assert np.max(np.abs(ms1 - ref1)) <= 1e-8 * np.max(ref1)
     assert np.max(np.abs(ms1 - ms0)) > 1e-3 * np.max(ref0)   # the row changes the levels
+
+
+def test_release_tables_changes_no_value(quick_objective, tmp_path):
+    """release_tables (the main job before its strong-coupling check) drops the geometry tables and gives back
+    the pages of the memory-mapped arrays: the next evaluations rebuild them from the same bytes, bit for bit."""
+    obj = quick_objective.load(quick_objective.save(tmp_path / "o"))
+    before = (obj.energy(), obj.energy(ROW))
+    assert obj._geo
+    obj.release_tables()
+    assert not obj._geo
+    assert (obj.energy(), obj.energy(ROW)) == before
