@@ -363,28 +363,18 @@ class EnergyObjective(GeometryTables):
         with f = D z the absorber forces per bin (D = diag(k*)(I − H diag(k*))⁻¹, z the floor response at the
         absorbers), Y[m, t, c, a] = Σ_{e, p in the soil window} w s⁰ conj(f_a) (M, n_θ, 6, n_a) and
         Q = Σ_{e, all p} w f fᴴ = D C_zz Dᴴ (M, n_a, n_a), C_zz of the geometry's tables."""
-        c = self.case
-        sl = self._soil_bins()
-        n_a = ks.shape[1]
-        D = ks[:, :, None] * np.linalg.solve(np.eye(n_a)[None] - g["H"] * ksolve[:, None, :],
-                                             np.broadcast_to(np.eye(n_a), g["H"].shape))
-        kk = c.k[sl]
-        wz = np.stack([np.conj(c.floor_resp[:, i, :, sl] * np.exp(-1j * kk * x)) for i, x in zip(g["iy"], g["xd"])],
-                      -1)
-        # Eq. 26 without 1/v: z⁰ v times larger, as in the geometry tables (C_zz carries it squared)
-        wz *= (self.speed if self.reading == "no_1_over_v" else 1.0) * c.weight[:, :, sl, None]
+        wz = self._weighted_z(g["iy"], g["xd"], self._soil_bins())           # (n_exc, M, n_ps, n_a)
         # Σ w s⁰ conj(z_b) from the strip field with frequency first, 32 frequencies per product: no complex128
         # copy of the whole strip field (3 GB for S25)
         n_exc, M, n_ps, n_r = self._strip_T.shape                          # (n_exc, M, n_ps, 6 n_θ)
+        n_a = wz.shape[-1]
         G = np.zeros((M, n_r, n_a), complex)
         for e in range(n_exc):
             for m0 in range(0, M, 32):
                 st = np.swapaxes(self._strip_T[e, m0:m0 + 32], 1, 2).astype(complex)   # (m, 6 n_θ, n_ps)
                 G[m0:m0 + 32] += st @ wz[e, m0:m0 + 32]
-        G = G.reshape(M, -1, 6, n_a)                                        # (M, n_θ, 6, n_a)
-        Y = np.einsum("mab,mtcb->mtca", np.conj(D), G, optimize=True)
-        Q = D @ g["czz"] @ np.conj(np.swapaxes(D, 1, 2))
-        return Y, Q
+        Y, Q = self._force_moments(g, ksolve, ks, G)
+        return Y.reshape(M, -1, 6, n_a), Q                                   # Y (M, n_θ, 6, n_a)
 
     def _expected_by_theta(self, g, ksolve, ks):
         """Expected energy per (m, θ) with and without absorbers (for evaluate only): E[s¹ conj(s¹)] with

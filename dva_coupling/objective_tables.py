@@ -128,23 +128,31 @@ class GeometryTables:
             self._geo.move_to_end(key)
         return key, g
 
+    def _host(self, rows):
+        """What every geometry's tables start from: the absorbers' positions x_d [m] and floor indices, the host
+        receptance between them H (M, n_a, n_a) [m/N] (the reading's kernels), and the reading's scale of z⁰
+        (Eq. 26 without 1/v: z⁰ v times larger)."""
+        c = self.case
+        xd, yd, *_ = layout_arrays(rows)
+        iy = np.array([c.floor_index(y) for y in yd])
+        sep = self._sep_index(xd[:, None] - xd[None, :])
+        lat = c.lattice
+        kff = lat.kernel_ff_naive if self.reading == "lattice_sum" else lat.kernel_ff
+        H = kff[iy[:, None], iy[None, :], 1:, sep].astype(complex)    # (n_a, n_a, M)
+        zs = self.speed if self.reading == "no_1_over_v" else 1.0
+        return xd, iy, np.ascontiguousarray(np.moveaxis(H, -1, 0)), zs
+
     def _geometry(self, rows):
         key, g = self._cached(rows)
         if g is not None:
             return g
         c = self.case
-        xd, yd, *_ = layout_arrays(rows)
-        iy = np.array([c.floor_index(y) for y in yd])
+        xd, iy, H, zs = self._host(rows)
         lat = c.lattice
         M = c.omega.size
-        sep = self._sep_index(xd[:, None] - xd[None, :])
         naive = self.reading == "lattice_sum"
-        kff = lat.kernel_ff_naive if naive else lat.kernel_ff
         kst = lat.kernel_strip_naive if naive else lat.kernel_strip
         krl = lat.kernel_rails_naive if naive else lat.kernel_rails
-        zs = self.speed if self.reading == "no_1_over_v" else 1.0   # Eq. 26 without 1/v: z⁰ v times larger
-        H = kff[iy[:, None], iy[None, :], 1:, sep].astype(complex)    # (n_a, n_a, M)
-        H = np.ascontiguousarray(np.moveaxis(H, -1, 0))
         off = self._off_index(xd)
 
         def strip_field():
@@ -175,6 +183,28 @@ class GeometryTables:
                 R[:, sr] = self._zs_cross(iy[sr][0], xd[sr])
             geo["X"] = zs * (R @ WA.reshape(M, -1, n_a))
         return self._keep(key, geo, iy)
+
+    def _weighted_z(self, iy, xd, sl) -> np.ndarray:
+        """zs · w · conj(z⁰) per moving-frame bin of ``sl`` at the absorbers (floor indices ``iy``, positions
+        ``xd`` [m]), shape (n_exc, M, n_p, n_a): the left factor of every cross sum Σ_bins w (response) conj(z⁰)
+        of the expected pass-by (zs: the reading's scale of z⁰, :meth:`_host`)."""
+        c = self.case
+        kk = c.k[sl]
+        zs = self.speed if self.reading == "no_1_over_v" else 1.0
+        wz = np.stack([np.conj(np.asarray(c.floor_resp[:, i, :, sl]) * np.exp(-1j * kk * x)) for i, x in zip(iy, xd)],
+                      -1)
+        wz *= zs * c.weight[:, :, sl, None]
+        return wz
+
+    @staticmethod
+    def _force_moments(g, ksolve, ks, G) -> tuple[np.ndarray, np.ndarray]:
+        """The moments of the absorber forces f = D z⁰ per frequency, D = diag(k*)(I − H diag(k_solve))⁻¹:
+        Y = conj(D) G (M, n_r, n_a), i.e. Σ w (response) conj(f_a) from G = Σ w (response) conj(z⁰_b)
+        (M, n_r, n_b), and Q = Σ w f fᴴ = D C_zz Dᴴ (M, n_a, n_a)."""
+        n_a = ks.shape[1]
+        D = ks[:, :, None] * np.linalg.solve(np.eye(n_a)[None] - g["H"] * ksolve[:, None, :],
+                                             np.broadcast_to(np.eye(n_a), g["H"].shape))
+        return np.einsum("mab,mrb->mra", np.conj(D), G), D @ g["czz"] @ np.conj(np.swapaxes(D, 1, 2))
 
     @staticmethod
     def _row_slices(rows) -> list:

@@ -30,7 +30,6 @@ from pip_tunnel import checks as chk
 from pip_tunnel.ground.fixed_frame import GroundFixedFrame
 from train.response import force_wavenumber_spectrum
 
-from dva_coupling.absorber import layout_arrays
 from dva_coupling.coupling import couple
 from dva_coupling.energy import velocity_band_levels
 from dva_coupling.objective import EnergyObjective
@@ -132,42 +131,29 @@ class SurfaceObjective(EnergyObjective):
         a = np.stack([self.ground.kernels[self._iy_ground[i], :, c, o] for i, o in zip(iy, off)], -1)
         return np.ascontiguousarray(np.moveaxis(a, 1, 0), dtype=complex)               # (M, n_rec, n_a)
 
-    def _z_bins(self, iy, xd) -> np.ndarray:
-        """z⁰ per bin at the absorbers, (n_exc, M, n_p, n_a) over the ground's bins."""
-        c = self.case
-        kk = c.k[self._sl]
-        return np.stack([np.asarray(c.floor_resp[:, i, :, self._sl]) * np.exp(-1j * kk * x) for i, x in zip(iy, xd)],
-                        -1)
-
     def _geometry(self, rows):
         key, g = self._cached(rows)
         if g is not None:
             return g
-        c = self.case
-        xd, yd, *_ = layout_arrays(rows)
-        iy = np.array([c.floor_index(y) for y in yd])
-        sep = self._sep_index(xd[:, None] - xd[None, :])
-        H = np.ascontiguousarray(np.moveaxis(c.lattice.kernel_ff[iy[:, None], iy[None, :], 1:, sep].astype(complex),
-                                             -1, 0))
+        xd, iy, H, zs = self._host(rows)
         A = self._kernels(iy, xd)
         WA = self._w[:, None, None] * A
         P = np.conj(np.swapaxes(A, 1, 2)) @ WA                                         # AᴴWA (M, n_a, n_a)
         g = {"xd": xd, "iy": iy, "H": H, "P": np.ascontiguousarray(P), "A": A}
-        zs = self.speed if self.reading == "no_1_over_v" else 1.0
         if self.excitation == "realisation":
             z0 = zs * np.stack([self._z0(i, x) for i, x in zip(iy, xd)], axis=-1)[0]  # (M, n_a)
             g["z0"] = np.ascontiguousarray(z0.astype(complex))
             g["b"] = np.ascontiguousarray(np.einsum("mra,rm->ma", np.conj(WA), self._u0x))   # (WA)ᴴ u⁰
         else:
             g["czz"] = self._czz_layout(self._row_slices(rows), iy, xd, zs)
-            # X = E[z⁰ u⁰ᴴ] W A: the cross sums over the ground's bins
-            wz = self._z_bins(iy, xd) * c.weight[:, :, self._sl, None]                 # (n_exc, M, n_p, n_a)
+            # the cross sums over the ground's bins, S = Σ w zs conj(z⁰_a) u⁰_r (M, n_a, n_rec), one batched
+            # product: X = E[z⁰ u⁰ᴴ] W A = conj(S) W A here, G = Sᵀ in velocity_mean_square
+            wz = self._weighted_z(iy, xd, self._sl)                                    # (n_exc, M, n_p, n_a)
             n_exc, M, n_p, n_a = wz.shape
-            if getattr(self, "_u0T", None) is None:   # conj(u⁰) with frequency first, bins then receivers
-                self._u0T = np.ascontiguousarray(np.conj(self._u0).transpose(2, 0, 3, 1).reshape(M, n_exc * n_p, -1))
-            wz = np.ascontiguousarray(wz.transpose(1, 3, 0, 2).reshape(M, n_a, n_exc * n_p))
-            R = zs * (wz @ self._u0T)                                                  # (M, n_a, n_rec)
-            g["X"] = R @ WA
+            if self._u0T is None:   # u⁰ with frequency first, bins then receivers
+                self._u0T = np.ascontiguousarray(self._u0.transpose(2, 0, 3, 1).reshape(M, n_exc * n_p, -1))
+            g["S"] = np.ascontiguousarray(wz.transpose(1, 3, 0, 2).reshape(M, n_a, n_exc * n_p)) @ self._u0T
+            g["X"] = np.conj(g["S"]) @ WA
         return self._keep(key, g, iy)
 
     # ---- per receiver ---------------------------------------------------------------------------------------
@@ -185,14 +171,8 @@ class SurfaceObjective(EnergyObjective):
             u1 = u0 + np.einsum("mra,ma->mr", A, f)
             return fac * np.abs(u0) ** 2, fac * np.abs(u1) ** 2
         ms0 = np.einsum("emp,ermp->mr", c.weight[:, :, self._sl], np.abs(self._u0) ** 2)
-        n_a = ks.shape[1]
-        D = ks[:, :, None] * np.linalg.solve(np.eye(n_a)[None] - g["H"] * ksolve[:, None, :],
-                                             np.broadcast_to(np.eye(n_a), g["H"].shape))
-        zs = self.speed if self.reading == "no_1_over_v" else 1.0
-        wz = zs * np.conj(self._z_bins(g["iy"], g["xd"])) * c.weight[:, :, self._sl, None]
-        G = np.einsum("ermp,empb->mrb", self._u0, wz)                                   # Σ w u⁰ conj(z_b)
-        Y = np.einsum("mab,mrb->mra", np.conj(D), G)                                    # Σ w u⁰ conj(f_a)
-        Qf = D @ g["czz"] @ np.conj(np.swapaxes(D, 1, 2))                               # Σ w f fᴴ
+        # Y = Σ w u⁰ conj(f_a), Qf = Σ w f fᴴ from G = Σ w u⁰ conj(z⁰_b) = Sᵀ of the geometry's tables
+        Y, Qf = self._force_moments(g, ksolve, ks, np.swapaxes(g["S"], 1, 2))
         ms1 = ms0 + 2.0 * np.real(np.einsum("mra,mra->mr", np.conj(A), Y)) \
             + np.real(np.einsum("mra,mab,mrb->mr", A, Qf, np.conj(A)))
         return fac * ms0, fac * ms1

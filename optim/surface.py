@@ -16,6 +16,7 @@ Receivers: those of the case's ``[assessment]`` if it has one, else the ``[groun
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -142,12 +143,29 @@ def surface_figure(arrays, title: str):
 
 
 
+@dataclass(frozen=True)
 class GroundOutcome:
-    """What the design job adds for a case with a ground (:func:`ground_design`): the surface objective, the GA
-    result the job reports, the chosen layout, summary entries, arrays and the files to write."""
+    """What the design job adds for a case with a ground (:func:`ground_design`).
 
-    def __init__(self, **kw):
-        self.__dict__.update(kw)
+    Attributes
+    ----------
+    surface : dva_coupling.surface.SurfaceObjective
+    ground : pip_tunnel.ground.fixed_frame.GroundFixedFrame
+    result : the GA result the job reports (the surface GA's for ``kind`` "surface", else the strip GA's)
+    layout : tuple of dva_coupling.AbsorberRow, the chosen design
+    summary : dict, entries of summary.json;  arrays : dict, arrays of results.npz (units in the names)
+    names : tuple of str, the receivers;  e0 : float, the GA objective without absorbers;  kind : str
+    """
+
+    surface: object
+    ground: object
+    result: object
+    layout: tuple
+    summary: dict
+    arrays: dict
+    names: tuple
+    e0: float
+    kind: str
 
 
 def ground_design(case, objective, problem, strip_result, *, kind: str, cache, key: str, checkpoint, fresh=False,
