@@ -23,10 +23,12 @@ e_m = c0 + 2 Re Σ β_i g_i + gᴴTg with g_i = k*/(1 − k*λ_i), O(n²) per fr
 from __future__ import annotations
 
 import math
+import os
+import re
 from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
-from pathlib import Path  # noqa: F401 (annotation)
+from pathlib import Path
 
 import numpy as np
 
@@ -145,9 +147,9 @@ class EnergyObjective(GeometryTables):
         chk.one_of("EnergyObjective.seed_case name", name, tuple(SEED_CASES))
         return cls(seed_case(name), seed_case_speed(name), seed=seed, quick=quick, excitation=excitation, **kwargs)
 
-    def save(self, path, *, overwrite: bool = True):
+    def save(self, path, *, overwrite: bool = True, lattice_folder=None):
         """Save to folder ``path`` (:func:`save_objective`)."""
-        return save_objective(self, path, overwrite=overwrite)
+        return save_objective(self, path, overwrite=overwrite, lattice_folder=lattice_folder)
 
     @staticmethod
     def load(path, *, mmap: bool = True) -> "EnergyObjective":
@@ -438,14 +440,26 @@ _SAVED = ("omega", "k", "floor_resp", "strip_resp", "rail_resp", "weight", "forc
 
 
 #: what an objective folder holds and the layout of its content (change it when that changes)
-OBJECTIVE_KIND = "EnergyObjective v1"
+OBJECTIVE_KIND = "EnergyObjective v2"
 
 
-def save_objective(obj: EnergyObjective, path, *, overwrite: bool = True) -> "Path":
+#: the kernel arrays an objective folder holds, or takes from the lattice folder it was written against
+_KERNELS = ("kernel_ff", "kernel_strip", "kernel_rails")
+#: a lattice folder named by an objective folder: relative, at most two levels up, plain names (containment)
+_LATTICE_REF = re.compile(r"^(\.\./){0,2}[A-Za-z0-9_.-]+(/[A-Za-z0-9_.-]+)?$")
+
+
+def save_objective(obj: EnergyObjective, path, *, overwrite: bool = True, lattice_folder=None) -> "Path":
     """Write what :meth:`EnergyObjective.energy` and :meth:`~EnergyObjective.evaluate` need to folder ``path``
     (the package's folder format, :func:`pip_tunnel.store.save_arrays`: npy arrays + JSON header, no pickle,
     atomic). ``overwrite``: replace a folder the package wrote at ``path``; a path holding anything else raises
-    :class:`pip_tunnel.store.ForeignFolderError` and is left untouched."""
+    :class:`pip_tunnel.store.ForeignFolderError` and is left untouched.
+
+    ``lattice_folder``: the folder (:func:`pip_tunnel.moving_frame.lattice.save_lattice`) whose memory-mapped
+    kernels the objective holds. They are then not copied (2.1 GB and 6 s for a seed case, docs/design.md §5):
+    the objective's header names that folder (relative to ``path``, at most two levels up) and its header hash,
+    and :func:`load_objective` takes the kernels from it, verified, refusing a folder recomputed since. Without
+    it the folder is self-contained."""
     from dataclasses import asdict
 
     from pip_tunnel.store.arrays import save_arrays
@@ -453,8 +467,12 @@ def save_objective(obj: EnergyObjective, path, *, overwrite: bool = True) -> "Pa
     c = obj.case
     sp = c.lattice.spec
     arrays = {name: getattr(c, name) for name in _SAVED}
-    arrays.update(kernel_ff=c.lattice.kernel_ff, kernel_strip=c.lattice.kernel_strip,
-                  kernel_rails=c.lattice.kernel_rails, c0=obj._c0)
+    arrays["c0"] = obj._c0
+    ref = None
+    if lattice_folder is None:
+        arrays.update({n: getattr(c.lattice, n) for n in _KERNELS})
+    else:
+        ref = _lattice_reference(c.lattice, Path(lattice_folder), Path(path))
     if obj.excitation == "realisation":
         arrays["s0"] = obj._s0
     poles = list(getattr(c.lattice, "poles", None) or [])
@@ -468,8 +486,44 @@ def save_objective(obj: EnergyObjective, path, *, overwrite: bool = True) -> "Pa
                  "separations": list(sp.separations), "offsets": list(sp.offsets), "tol": sp.tol,
                  "k_interp": sp.k_interp},
         "pole_counts": [int(p.size) for p in poles], "model": asdict(obj.model), "meta": {k: v for k, v in c.meta.items() if isinstance(v, (int, float, str))},
+        "lattice": ref,
     }
     return save_arrays(path, arrays, header, kind=OBJECTIVE_KIND, overwrite=overwrite)
+
+
+def _lattice_reference(lattice, folder: Path, path: Path) -> dict:
+    """The header entry naming the lattice ``folder`` whose files the objective's kernels are mapped from."""
+    from pip_tunnel.moving_frame.lattice import KIND as LATTICE_KIND
+    from pip_tunnel.store.arrays import folder_header_sha256
+
+    for n in _KERNELS:
+        fn = getattr(getattr(lattice, n), "filename", None)
+        if fn is None or Path(fn).resolve() != (folder / f"{n}.npy").resolve():
+            raise ValueError(f"save_objective: lattice_folder {folder} is not where the objective's {n} is mapped "
+                             "from; pass the folder its lattice was loaded from, or None to copy the kernels")
+    rel = os.path.relpath(folder.resolve(), path.resolve()).replace(os.sep, "/")
+    if not _LATTICE_REF.match(rel):
+        raise ValueError(f"save_objective: lattice_folder must be within two levels above the objective folder "
+                         f"(a relative path of plain names), got {rel!r}")
+    return {"folder": rel, "header_sha256": folder_header_sha256(folder, LATTICE_KIND)}
+
+
+def _referenced_kernels(path: Path, ref: dict, mmap: bool) -> dict:
+    """The kernels of the lattice folder an objective folder names, verified (:func:`load_objective`)."""
+    from pip_tunnel.moving_frame.lattice import KIND as LATTICE_KIND
+    from pip_tunnel.store.arrays import HEADER, load_arrays
+    from pip_tunnel.store.integrity import DamagedEntry
+
+    rel = ref.get("folder") if isinstance(ref, dict) else None
+    if not isinstance(rel, str) or not _LATTICE_REF.match(rel) or not isinstance(ref.get("header_sha256"), str):
+        raise DamagedEntry(path / HEADER, f"names its Green's functions folder as {rel!r} (refused)")
+    folder = path / rel
+    try:
+        a, _ = load_arrays(folder, kind=LATTICE_KIND, mmap=mmap, names=_KERNELS,
+                           header_sha256_of=ref["header_sha256"])
+    except FileNotFoundError:
+        raise DamagedEntry(path, f"its Green's functions folder {folder} is gone") from None
+    return a
 
 
 def load_objective(path, *, mmap: bool = True) -> EnergyObjective:
@@ -496,6 +550,8 @@ def load_objective(path, *, mmap: bool = True) -> EnergyObjective:
     except (KeyError, TypeError, ValueError) as exc:
         raise DamagedEntry(Path(path) / HEADER, f"not an EnergyObjective header ({type(exc).__name__}: {exc})") \
             from None
+    if h.get("lattice") is not None:
+        a = dict(a, **_referenced_kernels(Path(path), h["lattice"], mmap))
     counts = h.get("pole_counts", [])
     bounds = np.cumsum([0] + list(counts))
     poles = [np.asarray(a["poles"][b0:b1]) for b0, b1 in zip(bounds[:-1], bounds[1:])] if "poles" in a else []

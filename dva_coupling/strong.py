@@ -11,7 +11,7 @@ F = (H_v + H_r + k_H⁻¹ I)⁻¹ (E_r − δZ). Since f_d depends on F through 
 absorbers, the coupled problem couples every ω̃ bin; it is solved by fixed-point iteration from the weak forces
 by GMRES on the forces of every bin (a fixed-point iteration from the weak forces diverges for seed-size
 absorbers; restarted GMRES with twice-applied classical Gram-Schmidt, :func:`_gmres`; the operator's
-anti-diagonal sums over the bins read strided views of zero-padded buffers, :func:`_skew`). One profile
+anti-diagonal sums over the bins are numba kernels over the live bins, :class:`_Operator`). One profile
 realisation per rail (the expected excitation would need every pair of bins).
 
 :func:`strong_insertion_loss` repeats this over several profile realisations and estimates the insertion loss of
@@ -30,6 +30,7 @@ from pip_tunnel import checks as chk
 from train.forces import axle_rail_receptance
 from train.response import force_wavenumber_spectrum
 
+from dva_coupling._kernels import _axle_field_kernel, _floor_load_kernel
 from dva_coupling.absorber import as_layout, dynamic_stiffness, layout_arrays
 from dva_coupling.coupling import couple
 from dva_coupling.hosts.floor import rail_tail_at_x0
@@ -138,46 +139,114 @@ def _gmres(matvec, b, x0, rtol, restart, max_cycles):
     return x, products + 1, bool(np.linalg.norm(r) <= rtol * bnorm)
 
 
-def _skew(buf, offset, shape, step):
-    """The read-only view v[a, b] = buf.flat[offset + a (row + step) + b] of a C-ordered 2-D buffer: its rows
-    read the buffer's rows shifted by ``step`` columns per row (an anti-diagonal gather without copying)."""
-    from numpy.lib.stride_tricks import as_strided
+class _Operator:
+    """F ↦ F + T δZ(F), the operator of :func:`strong_coupling` on the band's forces packed as one vector
+    (:meth:`pack`; calling the operator is one GMRES product), with all that does not depend on the forces formed
+    once per layout: T = (I + Z_v (H_r + k_H⁻¹ I))⁻¹ Z_v per ω̃, the absorber forces' map K*(I − H K*)⁻¹ per ω,
+    the phases and the receptance tables in the kernels' layouts (:mod:`dva_coupling._kernels`).
 
-    it = buf.itemsize
-    return as_strided(buf.reshape(-1)[offset:], shape=shape, strides=((buf.shape[1] + step) * it, it),
-                      writeable=False)
+    A product: z⁰ at the absorbers (:meth:`floor_load`, then one product over the bins per floor position), the
+    absorber forces (:meth:`absorber_forces`), their spectrum (:meth:`absorber_spectrum`), δZ under the axles
+    (:meth:`axle_field`) and T δZ (:meth:`contact`): methods, so that the NumPy twin
+    (tests/twins/naive_strong.py, the code the kernels replaced) can swap them one by one.
+    """
 
+    def __init__(self, c, geo, iy, xd, ks, tabs):
+        lat, g, train, track = c.lattice, c.grid, c.train, c.model.track
+        x = np.asarray(train.axle_positions, float)
+        self.na = na = x.size
+        self.n, self.M, self.J = g.n, c.omega.size, (c.k.size - 1) // 2
+        n, M, J = self.n, self.M, self.J
+        p = np.arange(-J, J + 1)
+        # contact system per ω̃: F = (I + Z_v (H_r + k_H⁻¹ I))⁻¹ Z_v (E_r − δZ)
+        hr = axle_rail_receptance(lat.rails_h_tilde(track.rail, track.fastener), g.k, x, wrap_tol=math.inf)
+        zv = np.zeros((n, 2 * na, 2 * na), complex)
+        zv[:, :na, :na] = zv[:, na:, na:] = train.wheel_impedance(g.omega)
+        kh = {car.contact_stiffness for car in train.cars}.pop()
+        self.band = band = np.abs(g.omega) <= lat.spec.omega_tilde_max
+        eye = np.eye(2 * na)
+        self.a_mat, self.zv = eye[None] + zv[band] @ (hr[band] + eye / kh), zv[band]
+        # formed once: T·x is then the per-product solve to cond(a_mat) ε ≈ 1e-14 (cond ≈ 60 on H25)
+        self.t_contact = np.linalg.solve(self.a_mat, self.zv)
+        self.H, self.ks = geo["H"], ks
+        eye_a = np.broadcast_to(np.eye(xd.size, dtype=complex), self.H.shape)
+        self.d = ks[:, :, None] * couple(self.H, ks, eye_a)                 # f = d z⁰; singular layouts raise
+        # z⁰: the bins q = m − p, |q| <= q_max, read from columns 1 + J + n/2 + m − p of the force spectra
+        self.scale = g.dk / (2 * math.pi)
+        self.qlo, self.qhi = max(1 - J, -lat.spec.q_max), min(M + J, lat.spec.q_max)
+        self.phase = np.exp(1j * np.outer(g.k[p + n // 2], x))              # (n_p, n_axles)
+        ys = sorted(tabs)                                                    # floor positions of the layout
+        self.sel = [np.flatnonzero(iy == i) for i in ys]
+        self.tab = np.ascontiguousarray(np.stack([np.swapaxes(tabs[i], 1, 2) for i in ys]))  # (n_y, 2, n_p, M)
+        self.e_t = [np.exp(-1j * np.outer(xd[s], c.k)) for s in self.sel]   # (n_sel, n_p)
+        # δZ kernels H̄_{y_d, r}(k_p, ω_{p+q}) on (p in window, q in band), as stored (complex64)
+        qb = np.flatnonzero(band)
+        jq = g.j[qb]
+        self.n_q, self.j0 = qb.size, int(jq[0])
+        assert np.array_equal(jq, self.j0 + np.arange(self.n_q)), "the moving-frame band is contiguous"
+        mm = jq[:, None] + p[None, :]                                         # (n_q, n_p)
+        live = np.abs(mm) <= M
+        pp, mq = np.broadcast_to(p, mm.shape), np.where(live, mm, 0)
+        self.hy = np.ascontiguousarray(np.stack([[np.where(live, lat.quadrant_value(
+            lat.struct[lat.struct_index(("floor", float(lat.spec.floor_points[i])), r)], pp, mq, 1), 0).T
+            for r in range(2)] for i in ys]))                                 # (n_y, 2, n_p, n_q)
+        self.ph_axle = np.ascontiguousarray(np.exp(-1j * np.outer(p, x) * g.dk).T)   # (n_axles, n_p)
+        self.ph_abs = [np.exp(1j * np.outer(p * g.dk, xd[s])) for s in self.sel]     # (n_p, n_sel)
 
-def _floor_map(c, train, iy, xd):
-    """z⁰ = map(forces), the host displacement at the absorbers (M, n_a) for axle forces (2, n_axles, N), as
-    :func:`_bins` and :func:`_floor_at_absorbers` compute it, prepared once per solve: the line-load spectrum
-    only at the (k_p, ω̃_q) the bins use, written into a zero-padded buffer G[r, p, q] whose skewed view is the
-    bins' gm[r, m, p] transposed (no gather, no full (2, N, N) spectrum per call)."""
-    lat, g = c.lattice, c.grid
-    n = g.n
-    J = (c.k.size - 1) // 2
-    p = np.arange(-J, J + 1)
-    M = c.omega.size
-    qlo, qhi = max(1 - J, -lat.spec.q_max), min(M + J, lat.spec.q_max)    # valid q = m − p: |q| <= q_max
-    cols = np.arange(qlo, qhi + 1) + n // 2
-    block = slice(qlo - (1 - J), qhi - (1 - J) + 1)                         # column of q: q − (1 − J)
-    gpad = np.zeros((2, p.size, M + 2 * J), complex)
-    views = [_skew(gpad[r], 2 * J, (p.size, M), -1) for r in range(2)]    # [p, m] -> G[r, p, m − p − (1 − J)]
-    phase = np.exp(1j * np.outer(g.k[p + n // 2], np.asarray(train.axle_positions, float)))   # (n_p, n_axles)
-    tabs_t = {i: np.ascontiguousarray(np.swapaxes(t, 1, 2), dtype=complex) * (g.dk / (2 * math.pi))
-              for i, t in _floor_tables(c, iy).items()}        # (2, n_p, M), with Δk/2π, complex128
-    sel = {i: np.flatnonzero(iy == i) for i in tabs_t}
-    e_t = {i: np.exp(-1j * np.outer(xd[sel[i]], c.k)) for i in tabs_t}    # (n_sel, n_p)
+    def pack(self, forces):
+        return forces[:, :, self.band].reshape(2 * self.na, -1).T.ravel()
 
-    def z0(forces):
-        for r in range(2):
-            gpad[r][:, block] = phase @ forces[r][:, cols]
-        out = np.zeros((M, xd.size), complex)
-        for i, tab in tabs_t.items():
-            out[:, sel[i]] = (e_t[i] @ (tab[0] * views[0] + tab[1] * views[1])).T
+    def unpack(self, vec):
+        out = np.zeros((2, self.na, self.n), complex)
+        out[:, :, self.band] = vec.reshape(-1, 2 * self.na).T.reshape(2, self.na, -1)
         return out
 
-    return z0
+    def floor_load(self, forces):
+        """Σ_r (Δk/2π) H̄_{y_i, r}(k_p, ω_m) G_r(k_p, ω_m − k_p v) per floor position i, shape (n_y, n_p, M) [m s],
+        for contiguous axle forces (2, n_axles, N) [N s]: the line load only at the bins used."""
+        acc = np.empty(self.tab.shape[:1] + self.tab.shape[2:], complex)
+        h = self.n // 2
+        _floor_load_kernel(self.phase, forces, self.tab, self.scale, 1 + self.J + h, self.qlo + h, self.qhi + h, acc)
+        return acc
+
+    def z0(self, forces):
+        """Host displacement at the absorbers without them, (M, n_a) [m s], for axle forces (2, n_axles, N) [N s]."""
+        acc = self.floor_load(np.ascontiguousarray(forces, dtype=complex))
+        out = np.zeros((self.M, self.d.shape[1]), complex)
+        for k, (e, s) in enumerate(zip(self.e_t, self.sel)):
+            out[:, s] = (e @ acc[k]).T
+        return out
+
+    def absorber_forces(self, z0):
+        """f = K*(I − H K*)⁻¹ z⁰, (M, n_a) [N s] for z⁰ (M, n_a) [m s] (seed Eq. 29 with K_d*)."""
+        return (self.d @ z0[:, :, None])[:, :, 0]
+
+    def absorber_spectrum(self, f):
+        """t_i[p, m] = Σ_d f_d(ω_m) e^{ik_p x_d} over the absorbers at each floor position i, m = 1..M, shape
+        (n_y, n_p, M) [N s] (m < 0: the conjugate of row −p, in :func:`_axle_field_kernel`)."""
+        tp = np.empty((len(self.sel), 2 * self.J + 1, self.M), complex)
+        for k, (ph, s) in enumerate(zip(self.ph_abs, self.sel)):
+            np.matmul(ph, f[:, s].T, out=tp[k])                             # in place: no stacked copy
+        return tp
+
+    def axle_field(self, tp):
+        """δZ under the axles from the absorber spectrum ``tp`` (n_y, n_p, M), shape (2, n_axles, n_q) [m s]."""
+        out = np.zeros((2, self.na, self.n_q), complex)
+        _axle_field_kernel(self.ph_axle, self.hy, self.scale, tp, self.j0, out)
+        return out
+
+    def delta_z(self, forces):
+        """Rail displacement under the wheels from the absorbers driven by ``forces`` (2, n_axles, N) [N s]: on the
+        band, (n_q, 2 n_axles) [m s]."""
+        tp = self.absorber_spectrum(self.absorber_forces(self.z0(forces)))
+        return self.axle_field(tp).reshape(2 * self.na, -1).T
+
+    def contact(self, dz):
+        """T·dz for every ω̃ of the band, (n_q, 2 n_axles)."""
+        return (self.t_contact @ dz[:, :, None])[:, :, 0]
+
+    def __call__(self, vec):
+        return vec + self.contact(self.delta_z(self.unpack(vec))).ravel()
 
 
 def _floor_tables(c, iy):
@@ -261,90 +330,20 @@ def strong_coupling(objective, layout, *, tol: float = 1e-8, max_iter: int = 100
     geo = objective._geometry(rows)
     xd, _, md, kd, cd, _ = layout_arrays(rows)
     iy = geo["iy"]
-    model, train, g, lat = c.model, c.train, c.grid, c.lattice
-    x = np.asarray(train.axle_positions, float)
-    na = x.size
+    train, g = c.train, c.grid
     omega = c.omega
     ks = dynamic_stiffness(md, kd, cd, omega)
-    # contact system per ω̃: F = (I + Z_v (H_r + k_H⁻¹ I))⁻¹ Z_v (E_r − δZ)
-    hr = axle_rail_receptance(lat.rails_h_tilde(model.track.rail, model.track.fastener), g.k, x, wrap_tol=math.inf)
-    zv1 = train.wheel_impedance(g.omega)
-    zv = np.zeros((g.n, 2 * na, 2 * na), complex)
-    zv[:, :na, :na] = zv[:, na:, na:] = zv1
-    kh = {car.contact_stiffness for car in train.cars}.pop()
-    band = np.abs(g.omega) <= lat.spec.omega_tilde_max
-    eye = np.eye(2 * na)
-    a_mat = eye[None] + zv[band] @ (hr[band] + eye / kh)
-    F_weak = c.forces[0]
-    # δZ kernels: H̄_{y_d, r_i}(k_p, ω_{p+q}) on (q in band, p in window)
-    J = (c.k.size - 1) // 2
-    p = np.arange(-J, J + 1)
-    qb = np.flatnonzero(band)
-    jq = g.j[qb]
-    M = omega.size
-    mm = jq[:, None] + p[None, :]                                             # (n_q, n_p)
-    live = np.abs(mm) <= M
-    y_rows = np.unique(iy)
-    hy = {}
-    for i in y_rows:
-        y = float(lat.spec.floor_points[i])
-        for r in range(2):
-            tab = lat.struct[lat.struct_index(("floor", y), r)]
-            hy[i, r] = np.where(live, lat.quadrant_value(tab, np.broadcast_to(p, mm.shape), np.where(live, mm, 0), 1), 0)
-    ph_axle = np.exp(-1j * np.outer(p, x) * g.dk)                           # (n_p, n_axles)
-    scale = g.dk / (2 * math.pi)
-
     tabs = _floor_tables(c, iy)
-    floor_z0 = _floor_map(c, train, iy, xd)
-    # transposed (p leading): t[p, m] = Σ_d f_d(m) e^{ik_p x_d} in a zero-padded buffer (column m + M + o)
-    # whose skewed view is s[p, q] = t[p, jq + p] (the bins' m = ω̃ + k v), and hy[p, q] with Δk/2π
-    n_q, j0 = qb.size, int(jq[0])
-    assert np.array_equal(jq, j0 + np.arange(n_q)), "the moving-frame band is contiguous"
-    o = max(0, J - j0 - M)
-    tpad = np.zeros((p.size, max(o + 2 * M + 1, j0 + n_q + J + M + o)), complex)
-    s_view = _skew(tpad, j0 - J + M + o, (p.size, n_q), 1)
-    sel_y = {i: iy == i for i in y_rows}
-    ph_abs = {i: np.exp(1j * np.outer(p * g.dk, xd[sel_y[i]])) for i in y_rows}     # (n_p, n_sel)
-    hy = {ir: scale * np.ascontiguousarray(h.T, dtype=complex) for ir, h in hy.items()}   # (n_p, n_q)
-    ph_axle_t = np.ascontiguousarray(ph_axle.T)                                       # (n_axles, n_p)
-    prod = np.empty((p.size, n_q), complex)
-
-    def delta_z(forces):
-        """Rail displacement under the wheels from the absorbers driven by ``forces`` (2, n_axles, N)."""
-        f = ks * couple(geo["H"], ks, floor_z0(forces))                       # (M, n_a) absorber forces [N s]
-        fm = np.zeros((2 * M + 1, xd.size), complex)                          # m = −M..M: conj for m < 0
-        fm[M + 1:] = f
-        fm[:M][::-1] = np.conj(f)
-        dz = np.zeros((g.n, 2 * na), complex)
-        for i in y_rows:
-            tpad[:, o:o + 2 * M + 1] = ph_abs[i] @ fm[:, sel_y[i]].T         # (n_p, 2M+1)
-            for r in range(2):
-                np.multiply(hy[i, r], s_view, out=prod)
-                dz[qb, r * na:(r + 1) * na] += (ph_axle_t @ prod).T
-        return dz
-
-    def unpack(vec):
-        out = np.zeros((2, na, g.n), complex)
-        out[:, :, band] = vec.reshape(-1, 2 * na).T.reshape(2, na, -1)
-        return out
-
-    def pack(forces):
-        return forces[:, :, band].reshape(2 * na, -1).T.ravel()
-
-    def contact(rhs_axles):                                                   # T·rhs for every ω̃ in the band
-        return np.linalg.solve(a_mat, (zv[band] @ rhs_axles[band][:, :, None]))[:, :, 0]
-
+    op = _Operator(c, geo, iy, xd, ks, tabs)
+    F_weak = c.forces[0]
     # (I + T L) F = F_weak, with L: F → δZ(F): a linear system over every bin, solved by GMRES (a plain
     # fixed-point iteration diverges for seed-size absorbers: the operator's spectral radius exceeds 1)
-    def matvec(vec):
-        return vec + contact(delta_z(unpack(vec))).ravel()
-
-    b = pack(F_weak)
+    b = op.pack(F_weak)
     # restart length: the solve takes 100-160 products on the H25 cases; GMRES(100) restarted needs up to 400
-    sol, it, ok = _gmres(matvec, b, b, tol, min(b.size, _RESTART), max_iter)
+    sol, it, ok = _gmres(op, b, b, tol, min(b.size, _RESTART), max_iter)
     if not ok:
         raise ValueError(f"strong_coupling: GMRES did not reach rtol = {tol:g} in {it} products; raise max_iter")
-    F = unpack(sol)
+    F = op.unpack(sol)
 
     def energy_and_rails(forces, with_abs, responses=None):
         z0, s0, rails = _responses(c, forces, iy, xd, train, tabs) if responses is None else responses

@@ -18,12 +18,14 @@ from __future__ import annotations
 import math
 import threading
 import time
+import warnings
 from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
 
 from pip_tunnel.store import fingerprint
+from train.forces import WindowWarning
 
 from optim.outputs import Progress
 
@@ -179,10 +181,10 @@ def objective_for(case, *, cache_root=None, progress=None, fresh=False, saves=No
     if path is None:
         return obj, path
     t0 = time.perf_counter()
-    # the lattice's mapped arrays are read once more, for the objective's folder (the kernels): their pages are
-    # given back as they are written
+    # the objective's folder names the lattice folder for the kernels instead of copying them (2.1 GB and ~6 s
+    # for a seed case); the pages of the lattice's mapped arrays that the forces and tables read are given back
     with ReleasingPages([getattr(lat, n) for n in names]):
-        obj.save(path)
+        obj.save(path, lattice_folder=lpath)
     obj = lat = None  # the computed objective is freed before the saved one is mapped (else both live)
     release_heap()
     obj = load_objective(path)
@@ -214,11 +216,13 @@ def run_ga(case, problem, objective, *, path=None, workers=0, checkpoint=None, f
 
     g = case.ga
     fn = ObjectiveFunction(problem, objective=objective) if workers == 0 else ObjectiveFunction(problem, path=path)
-    runner = None
-    if workers:
-        from optim.runners import ProcessRunner
+    # serial too through a runner, i.e. with one BLAS thread (optim.runners.one_thread): the same energies to the
+    # last bit as the pool's workers, and robust on a busy machine: the H25 GA took 43.8 s with OpenBLAS's two
+    # threads and 50.4 s with one on an idle 2-core machine, 89.7 s and 47.9 s beside one busy process (the
+    # threads of its small products stall when a core is taken)
+    from optim.runners import ProcessRunner, SerialRunner
 
-        runner = ProcessRunner(workers=workers)
+    runner = ProcessRunner(workers=workers) if workers else SerialRunner()
     t0 = time.perf_counter()
     e0 = objective.energy()
 
@@ -333,7 +337,9 @@ def evaluate_point(case, kind, layout, out_dir, *, cache_root=None, seed=None, l
         # a fixed layout needs the Green's functions of its own row only
         case = case.with_(design=replace(case.design, positions=(float(layout["y_d"]),)))
     progress = None if log is None else Progress(log)
-    obj, path = objective_for(case, cache_root=cache_root, progress=progress)
+    with warnings.catch_warnings():  # the window's figure is a result of the point (below), not a warning
+        warnings.simplefilter("ignore", WindowWarning)
+        obj, path = objective_for(case, cache_root=cache_root, progress=progress)
     e0 = obj.energy()
     if kind == "layout":
         lay = (AbsorberRow(Absorber(layout["m_d"], layout["f_d"], layout["c_d"]), layout["y_d"], layout["l_d"],
@@ -349,6 +355,10 @@ def evaluate_point(case, kind, layout, out_dir, *, cache_root=None, seed=None, l
                "y_d_m": v["y_d"], "l_d_m": v["l_d"], "f_d_Hz": v["f_d"], "c_d_Ns_per_m": v["c_d"], "m_d_kg": v["m_d"]}
     else:
         raise ValueError(f"evaluate_point kind must be 'layout' or 'design', got {kind!r}")
+    meta = obj.case.meta
+    if "rail_wrap" in meta:  # the moving-frame window L and the rails' receptance at L/2 over its peak
+        out["window_length_m"] = 2.0 * float(meta["half_window_m"])
+        out["rail_receptance_at_half_window"] = float(meta["rail_wrap"])
     out["seconds"] = time.perf_counter() - t0
     return out
 
@@ -393,7 +403,9 @@ def strong_coupling_check(case, objective, layout, n, *, cache_root=None, store=
     if n == 0:
         return None
     seeds = tuple(range(case.profile_seed, case.profile_seed + n))
-    tol = 1e-6
+    # GMRES to 1e-4 of the weak forces: the strong IL is then within 2e-4 dB of the 1e-6 solve (86 against 104
+    # products, 6.2 against 7.9 s per realisation, H25 full grid, measured), far below the realisations' SE
+    tol = 1e-4
     entry = None if store is None else fingerprint("strong-insertion-loss", key, tuple(layout), seeds, tol)
     a = None if store is None else store.load(entry, "strong_il")
     if a is not None:

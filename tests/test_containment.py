@@ -132,8 +132,9 @@ def test_objective_for_fresh_calls_no_loader(tmp_path, monkeypatch):
             calls["computed"] += 1
             self.case = types.SimpleNamespace(lattice=FakeLattice())
 
-        def save(self, path):
+        def save(self, path, lattice_folder=None):
             calls["saved"].append(path)
+            calls["named"] = lattice_folder
 
     def fake_cached(path, load, progress, what):
         calls["cached"].append(path)
@@ -156,6 +157,7 @@ def test_objective_for_fresh_calls_no_loader(tmp_path, monkeypatch):
     assert calls["cached"] == [] and calls["computed"] == 2 and obj is reloaded
     # the lattice first (written, mapped back and freed before the forces), then the objective
     assert [p.parent.name for p in calls["saved"]] == ["lattice", "objective"]
+    assert calls["named"] == calls["saved"][0]  # the objective names the lattice folder for its kernels
     obj, _ = workflow.objective_for(case, cache_root=tmp_path)
     assert obj == "cached objective" and calls["computed"] == 2
 

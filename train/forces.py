@@ -23,6 +23,12 @@ from train.moving_load import check_speed
 from train.unevenness import axle_phases
 
 
+class WindowWarning(UserWarning):
+    """The rail response has not decayed within half the moving-frame window: the axle-to-axle receptances, and
+    so the forces, carry its periodic images (:func:`axle_rail_receptance`). A category of its own so that a
+    caller that reports the figure elsewhere (the main job's summary) can leave the warning out."""
+
+
 def _uniform_k(k) -> tuple[np.ndarray, float]:
     k = chk.finite_array("k", k)
     if k.ndim != 1 or k.size < 4:
@@ -52,7 +58,8 @@ def _rail_blocks(h_tilde) -> np.ndarray:
     return chk.finite_array("h_tilde", h, dtype=np.complex128)
 
 
-def axle_rail_receptance(h_tilde, k, axle_positions, *, wrap_tol: float = WRAP_TOL, poles=None) -> np.ndarray:
+def axle_rail_receptance(h_tilde, k, axle_positions, *, wrap_tol: float = WRAP_TOL, poles=None,
+                         info: dict | None = None) -> np.ndarray:
     """Moving-frame rail receptances between axles, seed Eq. 5, by a direct sum over the k grid.
 
     H_{r_i r_j, nm}(ω̃) = (1/2π) ∫ H̃_{r_i r_j}(k, ω̃) e^{−ik(x̃_n − x̃_m)} dk ≈ (Δk/2π) Σ_p H̃(k_p, ω̃) e^{−ik_p d},
@@ -76,6 +83,9 @@ def axle_rail_receptance(h_tilde, k, axle_positions, *, wrap_tol: float = WRAP_T
         None for a column without poles. Each column's pole part P(k) = Σ_z r_z/(k − z̃) is then subtracted
         from the grid samples and integrated exactly (singularity subtraction, Notes): the receptance of ONE
         train, without the periodic images at d + lL that the plain sum returns.
+    info : dict, optional
+        Filled with ``"wrap"``, the ratio that ``wrap_tol`` is compared with [-], and ``"half_window_m"``, L/2 [m]
+        (for a caller that reports them instead of warning).
 
     Returns
     -------
@@ -143,12 +153,17 @@ def axle_rail_receptance(h_tilde, k, axle_positions, *, wrap_tol: float = WRAP_T
                     wrap = max(wrap, float(np.max(np.abs(remainder_half)) / peak))
     if not (isinstance(wrap_tol, (int, float)) and wrap_tol >= 0.0):
         raise ValueError(f"wrap_tol must be a number >= 0 (math.inf disables the warning), got {wrap_tol!r}")
+    if info is not None:
+        info.update(wrap=wrap, half_window_m=0.5 * length)
     if wrap > wrap_tol:
         warnings.warn(
             f"rail receptance at half the moving-frame window (x = {0.5 * length:.4g} m) is {wrap:.2e} of its "
             f"peak (tolerance {wrap_tol:g}): the response has not decayed within L = 2*pi/dk = {length:.4g} m "
-            "and its periodic images contaminate H_r; increase MovingFrameGrid.n or dt",
-            stacklevel=2,
+            "and its periodic images contaminate H_r. A longer window (MovingFrameGrid.n) helps where the "
+            "response decays within reach; the guided waves of an undamped tunnel decay over kilometres, and then "
+            "energies move by a few tenths of a dB per doubling of n while insertion losses stay within 0.1 dB "
+            "(docs/theory.md, convergence with the moving-frame window)",
+            WindowWarning, stacklevel=2,
         )
     return out
 

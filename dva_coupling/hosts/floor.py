@@ -173,12 +173,13 @@ class FloorHostCase:
         return i
 
 
-def _forces(model, grid, train, lattice, excitation, track_class, seed, wmax):
-    """Wheel/rail forces (n_exc, 2, n_axles, N) [N s] and the profile spectra used."""
+def _forces(model, grid, train, lattice, excitation, track_class, seed, wmax, info=None):
+    """Wheel/rail forces (n_exc, 2, n_axles, N) [N s] and the profile spectra used; ``info`` receives the rail
+    receptance's window figures (:func:`train.forces.axle_rail_receptance`)."""
     h_rails = lattice.rails_h_tilde(model.track.rail, model.track.fastener)
     x = np.asarray(train.axle_positions, float)
     grid.check_train_fits(x)
-    hr = axle_rail_receptance(h_rails, grid.k, x)
+    hr = axle_rail_receptance(h_rails, grid.k, x, info=info)
     kh = {car.contact_stiffness for car in train.cars}.pop()
     z_v = train.wheel_impedance(grid.omega)
     v = grid.speed
@@ -238,14 +239,18 @@ def precompute_floor_host(model, grid: MovingFrameGrid, options: FloorHostOption
         lat = lattice
     else:
         lat = _lattice(model, spec, opt, progress)
-    forces, unev = _forces(model, grid, train, lat, excitation, track_class, seed, wmax)
+    window = {}
+    forces, unev = _forces(model, grid, train, lat, excitation, track_class, seed, wmax, window)
     if progress:
         progress(f"wheel/rail forces ({excitation}): {time.perf_counter() - t0:.0f} s")
     resp = _antidiagonal_responses(lat, grid, train, forces, ys, excitation, track_class, model.track)
     release_heap()  # the forces' and sums' temporaries, freed, back to the system (not kept in the heap)
     M = spec.m_max
     omega = grid.domega * np.arange(1, M + 1)
-    meta = dict(lat.meta, seconds_total=time.perf_counter() - t0, omega_tilde_max=wmax, k_struct=kst)
+    # the rails' receptance at half the window relative to its peak (the periodic images in the forces): reported
+    # by the main job's summary
+    meta = dict(lat.meta, seconds_total=time.perf_counter() - t0, omega_tilde_max=wmax, k_struct=kst,
+                rail_wrap=float(window["wrap"]), half_window_m=float(window["half_window_m"]))
     return FloorHostCase(lat, grid, strip, excitation, omega, resp["k"], resp["floor"], resp["strip"],
                          resp["rails"], resp["weight"], forces, strip_weights(strip, omega, grid.domega), meta,
                          model, train, unev)

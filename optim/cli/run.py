@@ -101,7 +101,18 @@ class DesignConfig:
 
 
 def design_job(cfg: DesignConfig, out_dir, *, fresh: bool = False, log: TextIO | None = None) -> JobResult:
-    """Run the main job of ``cfg`` into ``out_dir`` (module docstring)."""
+    """Run the main job of ``cfg`` into ``out_dir`` (module docstring). The moving-frame window's figure is
+    reported in the summary (``moving_frame_window``) instead of as a warning a user cannot act on."""
+    import warnings
+
+    from train.forces import WindowWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", WindowWarning)
+        return _design_job(cfg, out_dir, fresh=fresh, log=log)
+
+
+def _design_job(cfg: DesignConfig, out_dir, *, fresh: bool, log: TextIO | None) -> JobResult:
     import numpy as np
 
     from dva_coupling.plots import energy_figures, plot_velocity_levels
@@ -184,6 +195,7 @@ def design_job(cfg: DesignConfig, out_dir, *, fresh: bool = False, log: TextIO |
                    "y_d": seed_row[0], "l_d": seed_row[1], "f_d": seed_row[2], "c_d": seed_row[3],
                    "insertion_loss_dB": seed_row[4], "insertion_loss_on_this_model_dB": seed_eval},
                "ga": {"evaluations": int(res.n_evaluations), "generations": int(res.history.shape[0] - 1)},
+               "moving_frame_window": _window_summary(obj),
                "seconds": time.perf_counter() - t_all}
     # ---- strong-coupling check: summary.json ----
     summary.update(_strong_summary(case, il, n_strong, strong, strong_error))
@@ -242,6 +254,29 @@ def design_job(cfg: DesignConfig, out_dir, *, fresh: bool = False, log: TextIO |
     text = _summary_text(summary, files)
     files.append(write_text(out / "summary.txt", text))
     return JobResult(out, files, arrays, text, extra={"summary": summary})
+
+
+def _window_summary(obj) -> dict | None:
+    """The moving-frame window L [m] and the rails' receptance at L/2 relative to its peak [-] (the periodic
+    images in the forces, :func:`train.forces.axle_rail_receptance`), or None for an objective saved without
+    them."""
+    from pip_tunnel.config import WRAP_TOL
+
+    meta = obj.case.meta
+    if "rail_wrap" not in meta:
+        return None
+    return {"length_m": 2.0 * float(meta["half_window_m"]), "rail_receptance_at_half_window": float(meta["rail_wrap"]),
+            "tolerance": WRAP_TOL}
+
+
+def _window_line(w) -> list:
+    """The summary's line on the window when the rails' response has not decayed within it."""
+    if not w or w["rail_receptance_at_half_window"] <= w["tolerance"]:
+        return []
+    return [f"  moving-frame window L = {w['length_m']:.0f} m: the rails' receptance at L/2 is "
+            f"{w['rail_receptance_at_half_window']:.2f} of its peak (guided waves of the tunnel that decay more "
+            "slowly than the window): E and E' move by a few tenths of a dB when the grid's N doubles, the IL "
+            "by less than 0.1 dB (docs/theory.md, convergence with the moving-frame window)"]
 
 
 def _ga_figure(res, e0, name):
@@ -342,6 +377,7 @@ def _summary_text(s, files) -> str:
     if s["provenance"]["excitation"] == "expected":
         lines.append("  no Fig. 11: P(t) is a property of one rail-profile realisation, the design minimises the "
                      "expected energy (--excitation realisation draws it)")
+    lines += _window_line(s.get("moving_frame_window"))
     lines += _strong_lines(s)  # strong-coupling check
     if "surface_insertion_loss_dB" in s:
         from optim.surface import surface_lines

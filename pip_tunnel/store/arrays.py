@@ -53,7 +53,7 @@ from pip_tunnel.store.cache import package_version
 from pip_tunnel.store.integrity import CacheWarning, DamagedEntry, file_sha256, write_npy
 
 __all__ = ["save_arrays", "load_arrays", "load_cached", "remove_folder", "is_package_folder", "folder_bytes",
-           "trim_folders", "header_sha256", "to_json", "from_json", "ForeignFolderError",
+           "trim_folders", "header_sha256", "folder_header_sha256", "to_json", "from_json", "ForeignFolderError",
            "HEADER", "FORMAT", "FORMAT_VERSION", "WRITTEN_BY"]
 
 FORMAT = "tunnelvib.arrays"
@@ -118,6 +118,13 @@ def header_sha256(info: dict) -> str:
 
 
 # ---- saving ---------------------------------------------------------------------------------------------
+def folder_header_sha256(path, kind: str | None = None) -> str:
+    """The ``header_sha256`` of the package folder ``path`` (its header verified; DamagedEntry otherwise): what
+    a folder written against it records, so that a later load finds the very same folder
+    (``load_arrays(header_sha256_of=...)``). Its arrays' files are not read."""
+    return _read_header(Path(path), kind)["header_sha256"]
+
+
 def save_arrays(path, arrays: dict, header: dict, *, kind: str = "arrays", overwrite: bool = False) -> Path:
     """Write ``arrays`` and the JSON-able ``header`` to the folder ``path`` atomically (module docstring).
 
@@ -254,7 +261,8 @@ def _check_file(fp: Path, e: dict) -> None:
         raise DamagedEntry(fp, "content does not match its sha256 in the header (bit flip or partial overwrite)")
 
 
-def load_arrays(path, *, kind: str | None = None, mmap: bool = True) -> tuple[dict, dict]:
+def load_arrays(path, *, kind: str | None = None, mmap: bool = True, names=None,
+                header_sha256_of: str | None = None) -> tuple[dict, dict]:
     """``(arrays, header)`` of a folder written by :func:`save_arrays`, verified (module docstring).
 
     Parameters
@@ -265,6 +273,11 @@ def load_arrays(path, *, kind: str | None = None, mmap: bool = True) -> tuple[di
     mmap : bool
         Memory-map the arrays read-only (``numpy.load(mmap_mode="r")``): pages are read when used, and
         processes loading the same folder share them; False reads them into memory.
+    names : iterable of str, optional
+        Load (and verify) only these arrays; each must be in the folder (else DamagedEntry). Default: all.
+    header_sha256_of : str, optional
+        Require the folder's ``header_sha256`` to be this one (:func:`folder_header_sha256`): the folder is the
+        very one another folder was written against, not a recomputation with other bits.
 
     Returns
     -------
@@ -284,8 +297,18 @@ def load_arrays(path, *, kind: str | None = None, mmap: bool = True) -> tuple[di
     if not path.is_dir():
         raise FileNotFoundError(f"no folder {path}")
     info = _read_header(path, kind)
+    if header_sha256_of is not None and info["header_sha256"] != header_sha256_of:
+        raise DamagedEntry(path / HEADER, "is not the folder this entry was written against (its header_sha256 "
+                                          "changed: recomputed or replaced since)")
+    entries = info["arrays"]
+    if names is not None:
+        names = list(names)
+        missing = [n for n in names if n not in entries]
+        if missing:
+            raise DamagedEntry(path / HEADER, f"lacks the arrays {missing}")
+        entries = {n: entries[n] for n in names}
     arrays = {}
-    for name, e in info["arrays"].items():
+    for name, e in entries.items():
         fp = path / e["file"]
         _check_file(fp, e)
         try:

@@ -79,6 +79,10 @@ def test_h25_tuning_runs_in_quick_form_and_the_seed_tuning_point_equals_a_direct
     with one_thread():  # as every runner evaluates a point: the last bits of BLAS products depend on the threads
         direct = evaluate_point(case, "layout", seed_row, None, cache_root=tmp_path / "h25" / "cache")
     assert direct["insertion_loss_dB"] == pytest.approx(centre[0]["insertion_loss_dB"], rel=1e-9, abs=1e-12)
+    # the window is a result of the point (L = N Δt v; the rails' receptance at L/2 over its peak), not a warning
+    assert direct["window_length_m"] == pytest.approx(case.grid_n * case.grid_dt * case.speed, rel=1e-12)
+    assert direct["rail_receptance_at_half_window"] > 1e-3   # the seed's undamped tunnel: guided waves outlast L
+    assert centre[0]["rail_receptance_at_half_window"] == direct["rail_receptance_at_half_window"]
 
 
 def test_seed_cases_design_parses_to_the_four_seed_cases():

@@ -178,6 +178,17 @@ def test_wrap_warning_on_short_window():
     h = grid.evaluate(lambda k, w: kelvin_beam_receptance(SEED_RAIL, Fastener(20e6, 10.0), k, w))
     with pytest.warns(UserWarning, match="half the moving-frame window"):
         axle_rail_receptance(h, grid.k, [0.0, -2.2])
+    # the figure behind the warning, for a caller that reports it instead (the main job's summary): |H_r(L/2)|
+    # over |H_r(0)| from an independent sum of the same grid at d = 0 and d = L/2 (seed Eq. 5)
+    from train.forces import WindowWarning
+
+    info = {}
+    with pytest.warns(WindowWarning):
+        axle_rail_receptance(h, grid.k, [0.0, -2.2], info=info)
+    L = 2 * np.pi / grid.dk
+    at = lambda d: np.abs(h.T @ np.exp(-1j * grid.k * d)) * grid.dk / (2 * np.pi)   # noqa: E731
+    assert info["half_window_m"] == pytest.approx(L / 2, rel=1e-12)
+    assert info["wrap"] == pytest.approx(np.max(at(L / 2)) / np.max(at(0.0)), rel=1e-9) and info["wrap"] > 1e-3
 
 
 BAD = [
