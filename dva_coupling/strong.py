@@ -27,13 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from pip_tunnel import checks as chk
-from train.forces import axle_rail_receptance
 from train.response import force_wavenumber_spectrum
 
 from dva_coupling._kernels import _axle_field_kernel, _floor_load_kernel
 from dva_coupling.absorber import as_layout, dynamic_stiffness, layout_arrays
 from dva_coupling.coupling import couple
-from dva_coupling.hosts.floor import rail_tail_at_x0
+from dva_coupling.hosts.floor import axle_receptance, rail_tail_at_x0
 
 __all__ = ["StrongCoupling", "strong_coupling", "StrongInsertionLoss", "strong_insertion_loss", "check_seeds",
            "MAX_SEEDS"]
@@ -159,7 +158,7 @@ class _Operator:
         n, M, J = self.n, self.M, self.J
         p = np.arange(-J, J + 1)
         # contact system per ω̃: F = (I + Z_v (H_r + k_H⁻¹ I))⁻¹ Z_v (E_r − δZ)
-        hr = axle_rail_receptance(lat.rails_h_tilde(track.rail, track.fastener), g.k, x, wrap_tol=math.inf)
+        hr = axle_receptance(lat, track, g, x)[0]          # the one the weak forces were computed with
         zv = np.zeros((n, 2 * na, 2 * na), complex)
         zv[:, :na, :na] = zv[:, na:, na:] = train.wheel_impedance(g.omega)
         kh = {car.contact_stiffness for car in train.cars}.pop()

@@ -155,6 +155,13 @@ def axle_rail_receptance(h_tilde, k, axle_positions, *, wrap_tol: float = WRAP_T
         raise ValueError(f"wrap_tol must be a number >= 0 (math.inf disables the warning), got {wrap_tol!r}")
     if info is not None:
         info.update(wrap=wrap, half_window_m=0.5 * length)
+    warn_window(wrap, length, wrap_tol)
+    return out
+
+
+def warn_window(wrap: float, length: float, wrap_tol: float = WRAP_TOL) -> None:
+    """The :class:`WindowWarning` of :func:`axle_rail_receptance` when ``wrap`` = |H_r(L/2)|/|H_r(0)| [-] exceeds
+    ``wrap_tol``, L = ``length`` [m] (for a caller that computed the receptance once and reuses it)."""
     if wrap > wrap_tol:
         warnings.warn(
             f"rail receptance at half the moving-frame window (x = {0.5 * length:.4g} m) is {wrap:.2e} of its "
@@ -163,9 +170,8 @@ def axle_rail_receptance(h_tilde, k, axle_positions, *, wrap_tol: float = WRAP_T
             "response decays within reach; the guided waves of an undamped tunnel decay over kilometres, and then "
             "energies move by a few tenths of a dB per doubling of n while insertion losses stay within 0.1 dB "
             "(docs/theory.md, convergence with the moving-frame window)",
-            WindowWarning, stacklevel=2,
+            WindowWarning, stacklevel=3,
         )
-    return out
 
 
 def _pole_corrections(poles, k, dk, d_all, kern, n_r, n_w):

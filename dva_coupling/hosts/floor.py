@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import time
+import weakref
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -31,14 +32,14 @@ from pip_tunnel.moving_frame import MovingFrameGrid
 from pip_tunnel.presets import SEED_FLOOR_POINTS
 from pip_tunnel.track import kelvin_receptance
 from train import Train
-from train.forces import axle_rail_receptance, wheel_rail_forces
+from train.forces import axle_rail_receptance, warn_window, wheel_rail_forces
 from train.response import force_wavenumber_spectrum
 from train.unevenness import moving_frame_psd, profile_spectrum, rail_profiles
 
 from dva_coupling.energy import Strip, strip_weights
 
 __all__ = ["FloorHostCase", "FloorHostOptions", "precompute_floor_host", "floor_host_lattice", "rail_tail_at_x0",
-           "FRA_MAX_WAVELENGTH"]
+           "axle_receptance", "FRA_MAX_WAVELENGTH"]
 
 #: upper wavelength limit of the FRA fit, 1000 ft [m] (docs/theory.md §6)
 FRA_MAX_WAVELENGTH = 304.8
@@ -173,13 +174,42 @@ class FloorHostCase:
         return i
 
 
+#: id(lattice) -> {(rail, fastener, grid, axles): (H_r, window figures)}, dropped with the lattice
+_AXLE_RECEPTANCES: dict = {}
+
+
+def axle_receptance(lattice, track, grid: MovingFrameGrid, axle_positions):
+    """The moving-frame rail receptances between the axles (:func:`train.forces.axle_rail_receptance` of
+    ``lattice.rails_h_tilde``), shape (N, 2 n_axles, 2 n_axles) [m/N] read-only, and its window figures
+    (``{"wrap", "half_window_m"}``), computed once per lattice object, track, grid and axle positions: the
+    forces of every excitation and profile seed on one lattice, and the strong-coupling solves, share them
+    (0.9 s of H̃ and the axle sums each on a seed grid). No warning here: the caller decides
+    (:func:`train.forces.warn_window`)."""
+    x = np.asarray(axle_positions, float)
+    key = (track.rail, track.fastener, (grid.n, grid.dt, grid.speed), tuple(x.tolist()))
+    lid = id(lattice)
+    entry = _AXLE_RECEPTANCES.get(lid)
+    if entry is None:
+        entry = _AXLE_RECEPTANCES[lid] = {}
+        weakref.finalize(lattice, _AXLE_RECEPTANCES.pop, lid, None)   # an id is reused only after its object died
+    if key not in entry:
+        info = {}
+        hr = axle_rail_receptance(lattice.rails_h_tilde(track.rail, track.fastener), grid.k, x, wrap_tol=math.inf,
+                                  info=info)
+        hr.flags.writeable = False
+        entry[key] = (hr, info)
+    return entry[key]
+
+
 def _forces(model, grid, train, lattice, excitation, track_class, seed, wmax, info=None):
     """Wheel/rail forces (n_exc, 2, n_axles, N) [N s] and the profile spectra used; ``info`` receives the rail
     receptance's window figures (:func:`train.forces.axle_rail_receptance`)."""
-    h_rails = lattice.rails_h_tilde(model.track.rail, model.track.fastener)
     x = np.asarray(train.axle_positions, float)
     grid.check_train_fits(x)
-    hr = axle_rail_receptance(h_rails, grid.k, x, info=info)
+    hr, window = axle_receptance(lattice, model.track, grid, x)
+    warn_window(window["wrap"], 2.0 * window["half_window_m"])
+    if info is not None:
+        info.update(window)
     kh = {car.contact_stiffness for car in train.cars}.pop()
     z_v = train.wheel_impedance(grid.omega)
     v = grid.speed

@@ -77,6 +77,9 @@ def _kill_trials(job: str, seeds, tmp_path: Path, kills_per_trial: int = 1) -> N
     duration (several kills in a row if asked), rerun to the end, compare every array with the reference."""
     args, npz = JOB_ARGS[job]
     ref_dir = tmp_path / "ref"
+    # the kill moments are drawn within the duration of a run whose numba kernels are already compiled: on a
+    # fresh checkout the first run also compiles them, and the later runs could all end before their kill
+    _run_to_end(args, tmp_path / "warm_up")
     duration = _run_to_end(args, ref_dir)
     ref = _arrays(ref_dir / npz)
     landed = 0

@@ -70,8 +70,14 @@ def test_the_job_designs_for_the_surface_and_reports_both(tmp_path):
 
     d = s["design"]
     lay = (AbsorberRow(Absorber(d["m_d"], d["f_d"], d["c_d"]), d["y_d"], d["l_d"], d["count"]),)
-    assert s["surface_insertion_loss_dB"] == pytest.approx(surf.insertion_loss(lay), rel=1e-9)
-    assert s["strip_insertion_loss_dB"] == pytest.approx(obj.insertion_loss(lay), rel=1e-9)
+    from optim.runners import one_thread
+
+    # as the job's GA evaluated them (one BLAS thread: the last bits of its products depend on the thread count,
+    # 3e-9 relative in this strip IL with two threads)
+    with one_thread():
+        surf_il, strip_il = surf.insertion_loss(lay), obj.insertion_loss(lay)
+    assert s["surface_insertion_loss_dB"] == pytest.approx(surf_il, rel=1e-9)
+    assert s["strip_insertion_loss_dB"] == pytest.approx(strip_il, rel=1e-9)
     # the summary's IL is the final pass-by's (EnergyObjective.evaluate: per-frequency bin sums), the other
     # the tables': two computations equal to 1e-8 in the energies (tests/dva_coupling/test_objective.py)
     assert s["strip_insertion_loss_dB"] == pytest.approx(s["insertion_loss_dB"], rel=1e-6)

@@ -139,3 +139,34 @@ def test_a_loaded_objective_or_another_reading_is_refused():
         strong_insertion_loss(loaded, ROW, [1])
     with pytest.raises(ValueError, match="reading 'K_d'"):
         strong_insertion_loss(SimpleNamespace(reading="K_d"), ROW, [1])
+
+
+def test_axle_receptance_is_computed_once_per_lattice(quick_objective):
+    """``dva_coupling.hosts.floor.axle_receptance``: the forces of every profile seed and the strong solves on one
+    lattice share one H_r. Checked against a direct :func:`train.forces.axle_rail_receptance` of the lattice's
+    H̃ (seed Eq. 5), bit for bit; the shared array is read-only; other axle positions are another entry; the
+    memo goes with its lattice."""
+    import gc
+
+    from dva_coupling.hosts import floor
+    from train.forces import axle_rail_receptance
+
+    c = quick_objective.case
+    lat, track, grid = c.lattice, c.model.track, c.grid
+    x = np.asarray(c.train.axle_positions, float)
+    hr, info = floor.axle_receptance(lat, track, grid, x)
+    again, _ = floor.axle_receptance(lat, track, grid, x)
+    assert again is hr and not hr.flags.writeable
+    direct = axle_rail_receptance(lat.rails_h_tilde(track.rail, track.fastener), grid.k, x, wrap_tol=np.inf)
+    assert np.array_equal(hr, direct) and info["wrap"] == c.meta["rail_wrap"]
+    other, _ = floor.axle_receptance(lat, track, grid, x[:4])
+    assert other.shape == (grid.n, 8, 8)
+    import dataclasses
+
+    copy = dataclasses.replace(lat)
+    floor.axle_receptance(copy, track, grid, x)
+    key = id(copy)
+    assert key in floor._AXLE_RECEPTANCES
+    del copy
+    gc.collect()
+    assert key not in floor._AXLE_RECEPTANCES
