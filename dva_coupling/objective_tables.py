@@ -12,8 +12,10 @@ their batch (single-precision matrix products) are computed per row, never share
 from __future__ import annotations
 
 import mmap
+import os
 import threading
 from collections import OrderedDict
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -38,6 +40,20 @@ GEOMETRY_BYTES = 1.0e9
 RESIDENT_FLOOR_POINTS = 4
 #: pairs of floor lines whose C_zz weights are kept (9 MB per line on the seed grid, 18 MB per pair of lines)
 ZZ_CACHE = 24
+
+
+#: frequency blocks of the expected cross sums :meth:`GeometryTables._zs_cross`, one per core (at most 2: measured
+#: on 2 cores, where BLAS's own threads on its many small products stall as soon as another process takes a core)
+ZS_BLOCKS = max(1, min(2, os.cpu_count() or 1))
+_ZS_POOL = None
+
+
+def _zs_pool() -> ThreadPoolExecutor:
+    """The threads of :data:`ZS_BLOCKS` (created once per process)."""
+    global _ZS_POOL
+    if _ZS_POOL is None:
+        _ZS_POOL = ThreadPoolExecutor(ZS_BLOCKS, thread_name_prefix="zs_cross")
+    return _ZS_POOL
 
 
 class GeometryTables:
@@ -85,12 +101,27 @@ class GeometryTables:
         c = self.case
         J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
         sl = slice(J - Js, J + Js + 1)
-        cw = np.conj(c.weight[:, :, sl] * c.floor_resp[:, iy, :, sl])                           # (n_exc, M, n_ps)
         ph = np.exp(1j * np.outer(xs, c.k[sl]))                                                  # (n_x, n_ps)
-        lhs = np.empty(cw.shape[:2] + (len(xs), cw.shape[2]), np.complex64)                      # (n_exc, M, n_x, n_ps)
-        np.multiply(cw[:, :, None, :], ph[None, None], out=lhs, casting="same_kind")
-        # Σ_p wz conj(s) = conj(Σ_p conj(wz) s)
-        return np.conj(np.sum(lhs @ self._strip_T, axis=0)).astype(complex)
+        M = c.omega.size
+        out = np.empty((M, len(xs), self._strip_T.shape[-1]), complex)
+
+        def block(ms):
+            cw = np.conj(c.weight[:, ms, sl] * c.floor_resp[:, iy, ms, sl])                     # (n_exc, m, n_ps)
+            lhs = np.empty(cw.shape[:2] + (len(xs), cw.shape[2]), np.complex64)                  # (n_exc, m, n_x, n_ps)
+            np.multiply(cw[:, :, None, :], ph[None, None], out=lhs, casting="same_kind")
+            # Σ_p wz conj(s) = conj(Σ_p conj(wz) s)
+            out[ms] = np.conj(np.sum(lhs @ self._strip_T[:, ms], axis=0))
+
+        # the frequencies in ZS_BLOCKS blocks on as many threads (numpy's products release the GIL): the cores
+        # are used by coarse blocks, not by BLAS threads splitting each small product (with one BLAS thread per
+        # product, the GA's setting, each value's bits are those of its own product whatever the blocks)
+        edges = np.linspace(0, M, ZS_BLOCKS + 1).astype(int)
+        blocks = [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+        if len(blocks) > 1:
+            list(_zs_pool().map(block, blocks))
+        else:
+            block(slice(0, M))
+        return out
 
     def _czz_rows(self, ia, xa, ib, xb):
         """C_zz between the absorbers of two rows (floor points ia, ib at positions xa, xb), (M, n_a, n_b): the
