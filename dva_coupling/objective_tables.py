@@ -48,6 +48,13 @@ ZS_BLOCKS = max(1, min(2, os.cpu_count() or 1))
 _ZS_POOL = None
 
 
+def _zs_blocks() -> int:
+    """:data:`ZS_BLOCKS`, or 1 in a process told to use one thread (``NUMBA_NUM_THREADS=1``: the workers of
+    ``optim.runners``, one per core already; two blocks each made the seed-cases study on 2 workers take 250 s
+    instead of 225 s)."""
+    return 1 if os.environ.get("NUMBA_NUM_THREADS") == "1" else ZS_BLOCKS
+
+
 def _zs_pool() -> ThreadPoolExecutor:
     """The threads of :data:`ZS_BLOCKS` (created once per process)."""
     global _ZS_POOL
@@ -115,7 +122,7 @@ class GeometryTables:
         # the frequencies in ZS_BLOCKS blocks on as many threads (numpy's products release the GIL): the cores
         # are used by coarse blocks, not by BLAS threads splitting each small product (with one BLAS thread per
         # product, the GA's setting, each value's bits are those of its own product whatever the blocks)
-        edges = np.linspace(0, M, ZS_BLOCKS + 1).astype(int)
+        edges = np.linspace(0, M, _zs_blocks() + 1).astype(int)
         blocks = [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
         if len(blocks) > 1:
             list(_zs_pool().map(block, blocks))
