@@ -217,9 +217,9 @@ def run_ga(case, problem, objective, *, path=None, workers=0, checkpoint=None, f
     g = case.ga
     fn = ObjectiveFunction(problem, objective=objective) if workers == 0 else ObjectiveFunction(problem, path=path)
     # serial too through a runner, i.e. with one BLAS thread (optim.runners.one_thread): the same energies to the
-    # last bit as the pool's workers, and robust on a busy machine: the H25 GA took 43.8 s with OpenBLAS's two
-    # threads and 50.4 s with one on an idle 2-core machine, 89.7 s and 47.9 s beside one busy process (the
-    # threads of its small products stall when a core is taken)
+    # last bit as the pool's workers, and robust on a busy machine; the cores are used by the cross sums' frequency
+    # blocks instead (objective_tables.ZS_BLOCKS). H25 GA, idle / beside one busy process: 26.4 / 34.9 s, against
+    # 43.8 / 89.7 s with OpenBLAS's two threads (they stall on the small products when a core is taken)
     from optim.runners import ProcessRunner, SerialRunner
 
     runner = ProcessRunner(workers=workers) if workers else SerialRunner()
