@@ -42,8 +42,9 @@ from dva_coupling.absorber import AbsorberRow, as_layout, dynamic_stiffness, lay
 from dva_coupling.coupling import couple
 from dva_coupling.energy import EnergyResult, Strip, band_energies, insertion_loss
 from dva_coupling.hosts.floor import FloorHostOptions, precompute_floor_host
-from dva_coupling.objective_tables import GeometryTables
-from dva_coupling.row_modes import COND_MAX, modal_tables_expected, modal_tables_realisation, row_modes
+from dva_coupling.objective_tables import GeometryTables, map_frequency_blocks
+from dva_coupling.row_modes import (COND_MAX, ModalTables, modal_tables_expected, modal_tables_realisation,
+                                    row_modes)
 
 __all__ = ["EnergyObjective", "SEED_FLOOR_POINTS", "QUICK", "seed_options", "save_objective", "load_objective"]
 
@@ -199,11 +200,17 @@ class EnergyObjective(GeometryTables):
         cached = g.get("modes")
         if cached is not None and cached[0] == self.cond_max:
             return cached[1]
-        modes = row_modes(g["H"], cond_max=self.cond_max)
-        if self.excitation == "realisation":
-            tab = modal_tables_realisation(modes, g["z0"], g["b"], g["P"])
-        else:
-            tab = modal_tables_expected(modes, g["X"], g["P"], g["czz"])
+
+        def block(sl):
+            modes = row_modes(g["H"][sl], cond_max=self.cond_max)
+            if self.excitation == "realisation":
+                return modal_tables_realisation(modes, g["z0"][sl], g["b"][sl], g["P"][sl])
+            return modal_tables_expected(modes, g["X"][sl], g["P"][sl], g["czz"][sl])
+
+        # frequency by frequency, so in blocks on the cores (the GA's second largest cost per geometry after the
+        # cross sums: the eigen-decompositions)
+        parts = map_frequency_blocks(block, g["H"].shape[0])
+        tab = parts[0] if len(parts) == 1 else ModalTables(*(np.concatenate(f) for f in zip(*parts)))
         g["modes"] = (self.cond_max, tab)
         return tab
 

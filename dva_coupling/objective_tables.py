@@ -23,8 +23,8 @@ from pip_tunnel.moving_frame.lattice import SOIL_PARITY
 
 from dva_coupling.absorber import layout_arrays
 
-__all__ = ["GeometryTables", "GEOMETRY_CACHE", "GEOMETRY_BYTES", "ZZ_CACHE", "RESIDENT_FLOOR_POINTS",
-           "release_pages", "ReleasingPages"]
+__all__ = ["GeometryTables", "map_frequency_blocks", "FREQUENCY_BLOCKS", "GEOMETRY_CACHE", "GEOMETRY_BYTES",
+           "ZZ_CACHE", "RESIDENT_FLOOR_POINTS", "release_pages", "ReleasingPages"]
 
 #: geometries kept in the per-geometry cache (least recently used evicted): each ~12 MB for 15 absorbers on the
 #: seed grid (expected excitation: H, P, X, C_zz and the modal T; ~8 MB for a realisation), the strip field per
@@ -42,25 +42,36 @@ RESIDENT_FLOOR_POINTS = 4
 ZZ_CACHE = 24
 
 
-#: frequency blocks of the expected cross sums :meth:`GeometryTables._zs_cross`, one per core (at most 2: measured
-#: on 2 cores, where BLAS's own threads on its many small products stall as soon as another process takes a core)
-ZS_BLOCKS = max(1, min(2, os.cpu_count() or 1))
-_ZS_POOL = None
+#: frequency blocks of the per-geometry tables (the expected cross sums :meth:`GeometryTables._zs_cross`, the row
+#: modes and their tables, :meth:`~dva_coupling.objective.EnergyObjective._modal`), one per core, on as many
+#: threads (numpy's products, eigen-decompositions and solves release the GIL). At most 2: measured on 2 cores,
+#: where BLAS's own threads on the many small products stall as soon as another process takes a core. Every
+#: table is computed frequency by frequency (the batch is the frequency axis), so its bits do not depend on
+#: the blocks (tests/dva_coupling/test_row_modes.py)
+FREQUENCY_BLOCKS = max(1, min(2, os.cpu_count() or 1))
+_POOL = None
 
 
-def _zs_blocks() -> int:
-    """:data:`ZS_BLOCKS`, or 1 in a process told to use one thread (``NUMBA_NUM_THREADS=1``: the workers of
+def _block_count() -> int:
+    """:data:`FREQUENCY_BLOCKS`, or 1 in a process told to use one thread (``NUMBA_NUM_THREADS=1``: the workers of
     ``optim.runners``, one per core already; two blocks each made the seed-cases study on 2 workers take 250 s
     instead of 225 s)."""
-    return 1 if os.environ.get("NUMBA_NUM_THREADS") == "1" else ZS_BLOCKS
+    return 1 if os.environ.get("NUMBA_NUM_THREADS") == "1" else FREQUENCY_BLOCKS
 
 
-def _zs_pool() -> ThreadPoolExecutor:
-    """The threads of :data:`ZS_BLOCKS` (created once per process)."""
-    global _ZS_POOL
-    if _ZS_POOL is None:
-        _ZS_POOL = ThreadPoolExecutor(ZS_BLOCKS, thread_name_prefix="zs_cross")
-    return _ZS_POOL
+def map_frequency_blocks(fn, m: int, blocks: int | None = None) -> list:
+    """``[fn(slice) for slice in the blocks]`` of the frequency axis 0..m − 1, the blocks on the threads of
+    :data:`FREQUENCY_BLOCKS` (``blocks``: their count, default :func:`_block_count`; 1 calls ``fn`` here, on the
+    whole axis). ``fn`` must not call this function itself (its blocks would wait for threads that wait)."""
+    n = _block_count() if blocks is None else max(1, int(blocks))
+    edges = np.linspace(0, m, min(n, max(m, 1)) + 1).astype(int)
+    slices = [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a] or [slice(0, m)]
+    if len(slices) == 1:
+        return [fn(slices[0])]
+    global _POOL
+    if _POOL is None:
+        _POOL = ThreadPoolExecutor(FREQUENCY_BLOCKS, thread_name_prefix="frequency_block")
+    return list(_POOL.map(fn, slices))
 
 
 class GeometryTables:
@@ -92,10 +103,11 @@ class GeometryTables:
             self._zcache[key] = self.case.floor_resp[:, iy] @ ph.astype(np.complex64)
         return self._zcache[key]
 
-    def _zs_cross(self, iy, xs):
-        """E[z⁰(x, floor point iy) s⁰ᴴ] per frequency for the positions ``xs`` of one row, (M, n_x, 6 n_θ)
-        (expected excitation): the sum over bins p and excitations e of weight · z⁰ · conj(s⁰), z⁰ per bin =
-        floor_resp e^{−ik_p x}; one batched (n_x × n_ps) @ (n_ps × 6 n_θ) single-precision product per (e, m).
+    def _zs_cross(self, iy, xs, ms):
+        """E[z⁰(x, floor point iy) s⁰ᴴ] per frequency of the block ``ms`` (a slice of the frequency axis) for the
+        positions ``xs`` of one row, (m, n_x, 6 n_θ) (expected excitation): the sum over bins p and excitations e
+        of weight · z⁰ · conj(s⁰), z⁰ per bin = floor_resp e^{−ik_p x}; one batched (n_x × n_ps) @ (n_ps × 6 n_θ)
+        single-precision product per (e, m).
         Computed per row and not shared between geometries: the bits of a single-precision product depend on the
         batch (its size and the row's place in it, measured), so a value must come from the same batch whatever
         was evaluated before (a reloaded objective or a pool worker then gives the same energies to the last
@@ -109,26 +121,11 @@ class GeometryTables:
         J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
         sl = slice(J - Js, J + Js + 1)
         ph = np.exp(1j * np.outer(xs, c.k[sl]))                                                  # (n_x, n_ps)
-        M = c.omega.size
-        out = np.empty((M, len(xs), self._strip_T.shape[-1]), complex)
-
-        def block(ms):
-            cw = np.conj(c.weight[:, ms, sl] * c.floor_resp[:, iy, ms, sl])                     # (n_exc, m, n_ps)
-            lhs = np.empty(cw.shape[:2] + (len(xs), cw.shape[2]), np.complex64)                  # (n_exc, m, n_x, n_ps)
-            np.multiply(cw[:, :, None, :], ph[None, None], out=lhs, casting="same_kind")
-            # Σ_p wz conj(s) = conj(Σ_p conj(wz) s)
-            out[ms] = np.conj(np.sum(lhs @ self._strip_T[:, ms], axis=0))
-
-        # the frequencies in ZS_BLOCKS blocks on as many threads (numpy's products release the GIL): the cores
-        # are used by coarse blocks, not by BLAS threads splitting each small product (with one BLAS thread per
-        # product, the GA's setting, each value's bits are those of its own product whatever the blocks)
-        edges = np.linspace(0, M, _zs_blocks() + 1).astype(int)
-        blocks = [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
-        if len(blocks) > 1:
-            list(_zs_pool().map(block, blocks))
-        else:
-            block(slice(0, M))
-        return out
+        cw = np.conj(c.weight[:, ms, sl] * c.floor_resp[:, iy, ms, sl])                         # (n_exc, m, n_ps)
+        lhs = np.empty(cw.shape[:2] + (len(xs), cw.shape[2]), np.complex64)                      # (n_exc, m, n_x, n_ps)
+        np.multiply(cw[:, :, None, :], ph[None, None], out=lhs, casting="same_kind")
+        # Σ_p wz conj(s) = conj(Σ_p conj(wz) s); one product per (e, m): its bits do not depend on the block
+        return np.conj(np.sum(lhs @ self._strip_T[:, ms], axis=0))
 
     def _czz_rows(self, ia, xa, ib, xb):
         """C_zz between the absorbers of two rows (floor points ia, ib at positions xa, xb), (M, n_a, n_b): the
@@ -138,14 +135,21 @@ class GeometryTables:
         c = self.case
         d = np.round(np.subtract.outer(xa, xb), 9)
         ds, inv = np.unique(d, return_inverse=True)
-        vals = self._zz_weights(ia, ib) @ np.exp(-1j * np.outer(c.k, ds))                        # (M, n_d)
+        ph = np.exp(-1j * np.outer(c.k, ds))                                                     # (2J + 1, n_d)
+        q = self._zz_weights(ia, ib)
+        if q.dtype.kind == "f":
+            # one line's real weights times the phases' real and imaginary parts (interleaved) in one real
+            # product: half the multiplications of the complex one, and no complex copy of q (18 MB)
+            vals = (q @ ph.view(float)).view(complex)                                             # (M, n_d)
+        else:
+            vals = q @ ph
         return vals[:, inv.reshape(d.shape)]
 
     def _zz_weights(self, ia, ib):
         """Σ_e weight · a(ia) conj(a(ib)) per (m, p), (M, 2J + 1) complex: what a pair of floor lines contributes
         to C_zz whatever the positions, kept per pair (elementwise, the same bits whenever computed). On one line
-        its imaginary part is exactly zero (a·conj(a) in IEEE arithmetic), so only the real part is kept (half
-        the memory; the complex value is rebuilt exactly)."""
+        its imaginary part is exactly zero (a·conj(a) in IEEE arithmetic), so only the real part is kept and
+        returned (half the memory)."""
         key = (ia, ib)
         q = self._qcache.get(key)
         if q is None:
@@ -156,7 +160,7 @@ class GeometryTables:
             if len(self._qcache) >= ZZ_CACHE:
                 self._qcache.pop(next(iter(self._qcache)))
             self._qcache[key] = q
-        return q.astype(complex) if q.dtype.kind == "f" else q
+        return q
 
     def _cached(self, rows):
         """(key, the cached tables of the geometry of ``rows`` or None), the entry marked as the latest used."""
@@ -193,33 +197,48 @@ class GeometryTables:
         krl = lat.kernel_rails_naive if naive else lat.kernel_rails
         off = self._off_index(xd)
 
-        def strip_field():
-            """A: the strip field per unit absorber force, (M, n_θ, 6, n_a) (source at x_d, receiver at 0: offset
-            −x_d; the table holds offsets ≥ 0, the soil parity for the others)."""
-            a = kst[iy, :, :, 1:, off]                                  # (n_a, n_θ, 6, M)
+        def strip_field(ms=slice(None)):
+            """A: the strip field per unit absorber force at the frequencies ``ms`` (a slice), (m, n_θ, 6, n_a)
+            (source at x_d, receiver at 0: offset −x_d; the table holds offsets ≥ 0, the soil parity for the
+            others)."""
+            r = range(M)[ms]
+            a = kst[iy, :, :, 1 + r.start:1 + r.stop, off]              # (n_a, n_θ, 6, m)
             sign = np.where(xd[:, None] > 0, SOIL_PARITY[None, :], 1)  # (n_a, 6)
             return np.ascontiguousarray(np.transpose(a * sign[:, None, :, None], (3, 1, 2, 0)), dtype=complex)
 
-        A = strip_field()
-        WA = weights_blocks(self._c, A)
         n_a = xd.size
-        P = np.conj(np.swapaxes(A.reshape(M, -1, n_a), 1, 2)) @ WA.reshape(M, -1, n_a)   # AᴴWA
-        geo = _Geometry(strip_field, xd=xd, iy=iy, H=H, P=np.ascontiguousarray(P),
-                        Gr=np.moveaxis(krl[iy, :, 1:, off], 0, -1))  # (2, M, n_a)
+        P = np.empty((M, n_a, n_a), complex)
+        geo = _Geometry(strip_field, xd=xd, iy=iy, H=H, P=P, Gr=np.moveaxis(krl[iy, :, 1:, off], 0, -1))  # (2, M, n_a)
         z0 = zs * np.stack([self._z0(i, x) for i, x in zip(iy, xd)], axis=-1)   # (n_exc, M, n_a)
-        if self.excitation == "realisation":
-            geo["z0"] = np.ascontiguousarray(z0[0].astype(complex))
-            s0 = np.moveaxis(self._s0, -1, 0)                             # (M, n_θ, 6)
-            geo["b"] = np.ascontiguousarray((np.conj(np.swapaxes(WA.reshape(M, -1, n_a), 1, 2))
-                                             @ s0.reshape(M, -1, 1))[:, :, 0])          # (WA)ᴴ s⁰
-        else:
+        expected = self.excitation != "realisation"
+        if expected:
             row_sl = self._row_slices(rows)
             geo["czz"] = self._czz_layout(row_sl, iy, xd, zs)
-            # X = E[z⁰ s⁰ᴴ] W A, E[z⁰_a s⁰ᴴ] (M, 6 n_θ) computed for each row's positions in one batch
-            R = np.empty((M, n_a, WA.shape[1] * WA.shape[2]), complex)                 # (M, n_a, 6 n_θ)
+            geo["X"] = X = np.empty((M, n_a, n_a), complex)
+        else:
+            geo["z0"] = np.ascontiguousarray(z0[0].astype(complex))
+            geo["b"] = bvec = np.empty((M, n_a), complex)
+            s0 = np.moveaxis(self._s0, -1, 0)                             # (M, n_θ, 6)
+
+        def block(ms):
+            """P = AᴴWA and b = (WA)ᴴs⁰ or X = E[z⁰ s⁰ᴴ] W A at the frequencies ``ms``: products per frequency,
+            so the same bits whatever the blocks."""
+            A = strip_field(ms)
+            m = A.shape[0]
+            WA = weights_blocks(self._c[ms], A).reshape(m, -1, n_a)
+            P[ms] = np.conj(np.swapaxes(A.reshape(m, -1, n_a), 1, 2)) @ WA
+            if not expected:
+                bvec[ms] = (np.conj(np.swapaxes(WA, 1, 2)) @ s0[ms].reshape(m, -1, 1))[:, :, 0]
+                return
+            # E[z⁰_a s⁰ᴴ] (m, n_a, 6 n_θ) computed for each row's positions in one batch
+            R = np.empty((m, n_a, WA.shape[1]), complex)
             for sr in row_sl:
-                R[:, sr] = self._zs_cross(iy[sr][0], xd[sr])
-            geo["X"] = zs * (R @ WA.reshape(M, -1, n_a))
+                R[:, sr] = self._zs_cross(iy[sr][0], xd[sr], ms)
+            X[ms] = zs * (R @ WA)
+
+        # the frequencies in blocks on the cores (map_frequency_blocks): the cross sums are the GA's largest cost
+        # per geometry, and one BLAS thread per product (the GA's setting) leaves the splitting to the blocks
+        map_frequency_blocks(block, M)
         return self._keep(key, geo, iy)
 
     def _weighted_z(self, iy, xd, sl) -> np.ndarray:

@@ -45,6 +45,7 @@ import os
 import pickle
 import socket
 import struct
+import sys
 import threading
 import time
 from typing import Callable, Sequence
@@ -103,15 +104,31 @@ def one_thread():
     module starts, not the serial runner nor the workers of a cluster started elsewhere.
     """
     import numba
-    from threadpoolctl import threadpool_limits
 
     n = numba.get_num_threads()
-    with threadpool_limits(limits=1):
+    with _controller().limit(limits=1):
         numba.set_num_threads(1)
         try:
             yield
         finally:
             numba.set_num_threads(n)
+
+
+_CONTROLLER = (None, -1)
+
+
+def _controller():
+    """A :class:`threadpoolctl.ThreadpoolController` of this process's thread pools, made again only when modules
+    were imported since (a new extension module may bring its own BLAS or OpenMP library): making one scans the
+    loaded libraries, 3.5 ms, which a GA paid on every chunk it evaluated (2.3 s of an H25 GA, measured)."""
+    global _CONTROLLER
+    ctl, n = _CONTROLLER
+    if ctl is None or n != len(sys.modules):
+        from threadpoolctl import ThreadpoolController
+
+        ctl = ThreadpoolController()
+        _CONTROLLER = (ctl, len(sys.modules))
+    return ctl
 
 
 class _OneThread:

@@ -218,7 +218,7 @@ def run_ga(case, problem, objective, *, path=None, workers=0, checkpoint=None, f
     fn = ObjectiveFunction(problem, objective=objective) if workers == 0 else ObjectiveFunction(problem, path=path)
     # serial too through a runner, i.e. with one BLAS thread (optim.runners.one_thread): the same energies to the
     # last bit as the pool's workers, and robust on a busy machine; the cores are used by the cross sums' frequency
-    # blocks instead (objective_tables.ZS_BLOCKS). H25 GA, idle / beside one busy process: 26.4 / 34.9 s, against
+    # blocks instead (objective_tables.FREQUENCY_BLOCKS). H25 GA, idle / beside one busy process: 26.4 / 34.9 s, against
     # 43.8 / 89.7 s with OpenBLAS's two threads (they stall on the small products when a core is taken)
     from optim.runners import ProcessRunner, SerialRunner
 

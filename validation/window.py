@@ -39,7 +39,7 @@ def use_rail_poles() -> None:
 
     plain = floor._forces
 
-    def forces(model, grid, train, lattice, excitation, track_class, seed, wmax, info=None):
+    def forces(model, grid, train, lattice, excitation, track_class, seed, wmax):
         h = lattice.rails_h_tilde(model.track.rail, model.track.fastener)
         band = np.flatnonzero(np.abs(grid.omega) <= wmax)
         k_limit = (min(lattice.spec.n_struct_rows, grid.n // 2) - 0.5) * grid.dk
@@ -47,7 +47,7 @@ def use_rail_poles() -> None:
         poles = [rp.of_column(q) for q in range(grid.n)]
         floor.axle_rail_receptance = lambda hh, k, x, **kw: axle_rail_receptance(hh, k, x, poles=poles, **kw)
         try:
-            return plain(model, grid, train, lattice, excitation, track_class, seed, wmax, info)
+            return plain(model, grid, train, lattice, excitation, track_class, seed, wmax)
         finally:
             floor.axle_rail_receptance = axle_rail_receptance
 

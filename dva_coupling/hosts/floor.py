@@ -201,15 +201,13 @@ def axle_receptance(lattice, track, grid: MovingFrameGrid, axle_positions):
     return entry[key]
 
 
-def _forces(model, grid, train, lattice, excitation, track_class, seed, wmax, info=None):
-    """Wheel/rail forces (n_exc, 2, n_axles, N) [N s] and the profile spectra used; ``info`` receives the rail
-    receptance's window figures (:func:`train.forces.axle_rail_receptance`)."""
+def _forces(model, grid, train, lattice, excitation, track_class, seed, wmax):
+    """Wheel/rail forces (n_exc, 2, n_axles, N) [N s], the profile spectra used, and the rail receptance's window
+    figures (``{"wrap", "half_window_m"}``, :func:`train.forces.axle_rail_receptance`)."""
     x = np.asarray(train.axle_positions, float)
     grid.check_train_fits(x)
     hr, window = axle_receptance(lattice, model.track, grid, x)
     warn_window(window["wrap"], 2.0 * window["half_window_m"])
-    if info is not None:
-        info.update(window)
     kh = {car.contact_stiffness for car in train.cars}.pop()
     z_v = train.wheel_impedance(grid.omega)
     v = grid.speed
@@ -223,7 +221,7 @@ def _forces(model, grid, train, lattice, excitation, track_class, seed, wmax, in
     out = [wheel_rail_forces(hr, u, grid.omega, x, v, contact_stiffness=kh, vehicle_impedance=z_v,
                              critical_speed=model.track.critical_speed, soil_s_speed=model.soil.s_speed,
                              omega_max=wmax) for u in unev]
-    return np.stack(out), np.stack(unev)
+    return np.stack(out), np.stack(unev), dict(window)
 
 
 def precompute_floor_host(model, grid: MovingFrameGrid, options: FloorHostOptions | None = None, *,
@@ -269,8 +267,7 @@ def precompute_floor_host(model, grid: MovingFrameGrid, options: FloorHostOption
         lat = lattice
     else:
         lat = _lattice(model, spec, opt, progress)
-    window = {}
-    forces, unev = _forces(model, grid, train, lat, excitation, track_class, seed, wmax, window)
+    forces, unev, window = _forces(model, grid, train, lat, excitation, track_class, seed, wmax)
     if progress:
         progress(f"wheel/rail forces ({excitation}): {time.perf_counter() - t0:.0f} s")
     resp = _antidiagonal_responses(lat, grid, train, forces, ys, excitation, track_class, model.track)

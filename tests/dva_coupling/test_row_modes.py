@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from dva_coupling import Absorber, AbsorberRow
+from dva_coupling.absorber import as_layout
 from dva_coupling._kernels import _energy_modal_kernel
 from dva_coupling.row_modes import modal_tables_expected, row_modes
 from tests.twins.naive_coupling import energy_expected, energy_modal
@@ -187,6 +188,33 @@ def test_serial_parallel_and_order_give_the_same_bits(quick_objective, quick_rea
         fresh = obj.with_excitation(obj.excitation, seed=obj.seed)
         fresh.energy(AbsorberRow(Absorber(800.0, 31.0, 2e4), y=0.05, spacing=1.5, count=9))
         assert fresh.energy(lays[0]) == obj.energy(lays[0])
+
+
+@pytest.mark.parametrize("blocks", [2, 3])
+def test_frequency_blocks_give_the_same_bits(quick_objective, quick_realisation, monkeypatch, blocks):
+    """The per-geometry tables and the modal tables computed in frequency blocks on threads (the serial GA, the
+    main job) and in one block (the pool's workers, ``NUMBA_NUM_THREADS=1``) are the same to the last bit, so
+    are the energies: every product is per frequency (dva_coupling.objective_tables.map_frequency_blocks). Two
+    rows (a cross sum per row, one C_zz block per pair of rows) and one row; both excitations."""
+    import dva_coupling.objective_tables as ot
+
+    ab = Absorber(800.0, 29.0, 3e4)
+    lays = [AbsorberRow(ab, -2.95, 2.5, 13), (AbsorberRow(ab, -3.95, 1.5, 5), AbsorberRow(ab, 1.05, 3.0, 7))]
+    for obj in (quick_objective, quick_realisation):
+        tables = {}
+        for n in (1, blocks):
+            monkeypatch.setattr(ot, "_block_count", lambda n=n: n)
+            fresh = obj.with_excitation(obj.excitation, seed=obj.seed)
+            tables[n] = [(fresh._geometry(as_layout(lay)), fresh.energy(lay)) for lay in lays]
+            for lay in lays:
+                fresh._modal(fresh._geometry(as_layout(lay)))
+        for (g1, e1), (g2, e2) in zip(tables[1], tables[blocks]):
+            assert e1 == e2
+            for name in ("P", "X", "czz", "z0", "b"):
+                if name in g1:
+                    assert np.array_equal(g1[name], g2[name]), name
+            for f1, f2 in zip(g1["modes"][1], g2["modes"][1]):
+                assert np.array_equal(f1, f2)
 
 
 def test_ga_design_and_history_agree_with_the_solve(quick_objective):
