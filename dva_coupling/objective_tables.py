@@ -49,7 +49,8 @@ ZZ_CACHE = 24
 #: table is computed frequency by frequency (the batch is the frequency axis), so its bits do not depend on
 #: the blocks (tests/dva_coupling/test_row_modes.py)
 FREQUENCY_BLOCKS = max(1, min(2, os.cpu_count() or 1))
-_POOL = None
+_POOL = None          # (pid, ThreadPoolExecutor)
+_POOL_LOCK = threading.Lock()
 
 
 def _block_count() -> int:
@@ -65,13 +66,16 @@ def map_frequency_blocks(fn, m: int, blocks: int | None = None) -> list:
     whole axis). ``fn`` must not call this function itself (its blocks would wait for threads that wait)."""
     n = _block_count() if blocks is None else max(1, int(blocks))
     edges = np.linspace(0, m, min(n, max(m, 1)) + 1).astype(int)
-    slices = [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a] or [slice(0, m)]
+    slices = [slice(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a] or [slice(0, m)]
     if len(slices) == 1:
         return [fn(slices[0])]
     global _POOL
-    if _POOL is None:
-        _POOL = ThreadPoolExecutor(FREQUENCY_BLOCKS, thread_name_prefix="frequency_block")
-    return list(_POOL.map(fn, slices))
+    with _POOL_LOCK:
+        # one pool per process: a forked child inherits the parent's pool object without its threads
+        if _POOL is None or _POOL[0] != os.getpid():
+            _POOL = (os.getpid(), ThreadPoolExecutor(FREQUENCY_BLOCKS, thread_name_prefix="frequency_block"))
+        pool = _POOL[1]
+    return list(pool.map(fn, slices))
 
 
 class GeometryTables:

@@ -217,9 +217,10 @@ def run_ga(case, problem, objective, *, path=None, workers=0, checkpoint=None, f
     g = case.ga
     fn = ObjectiveFunction(problem, objective=objective) if workers == 0 else ObjectiveFunction(problem, path=path)
     # serial too through a runner, i.e. with one BLAS thread (optim.runners.one_thread): the same energies to the
-    # last bit as the pool's workers, and robust on a busy machine; the cores are used by the cross sums' frequency
-    # blocks instead (objective_tables.FREQUENCY_BLOCKS). H25 GA, idle / beside one busy process: 26.4 / 34.9 s, against
-    # 43.8 / 89.7 s with OpenBLAS's two threads (they stall on the small products when a core is taken)
+    # last bit as the pool's workers, and robust on a busy machine; the cores are used by the geometry tables'
+    # frequency blocks instead (objective_tables.map_frequency_blocks). H25 GA on a warm objective: 16 s on an idle
+    # machine (26.4 s with the cross sums alone in blocks, 43.8 s with OpenBLAS's two threads, which stall on the
+    # small products as soon as another process takes a core: 89.7 s beside one busy process)
     from optim.runners import ProcessRunner, SerialRunner
 
     runner = ProcessRunner(workers=workers) if workers else SerialRunner()
@@ -360,6 +361,13 @@ def evaluate_point(case, kind, layout, out_dir, *, cache_root=None, seed=None, l
         out["window_length_m"] = 2.0 * float(meta["half_window_m"])
         out["rail_receptance_at_half_window"] = float(meta["rail_wrap"])
     out["seconds"] = time.perf_counter() - t0
+    # what the point freed goes back to the system, not to this process's heap: a study's worker starts its next
+    # point from it (1.44 GB still resident after an H25 design point, 0.12 GB after the trim, measured; the
+    # soft-soil points that follow in the seed-cases study peaked 0.2-0.3 GB higher than alone)
+    obj = problem = res = None
+    from pip_tunnel.moving_frame.lattice import release_heap
+
+    release_heap()
     return out
 
 

@@ -51,9 +51,14 @@ __all__ = ["LatticeSpec", "LatticeGreens", "lattice_greens", "SOIL_PARITY", "sav
 SOIL_PARITY = np.array([1, 1, -1, 1, 1, -1])
 #: a posteriori check of an interpolated row: largest error at the check points relative to the row's peak
 INTERP_TOL = 1e-4
-#: lattice columns evaluated per model call (the last bits of the strip values depend on the points grouped in one
-#: model call: 24 columns gave other bits, measured; keep it)
+#: lattice columns evaluated per model call, at most ...
 COLUMNS_PER_CHUNK = 48
+#: ... and fewer where their soil points would exceed this many: the factored soil output and the model's
+#: temporaries grow with them. Measured on the soft-soil S25 lattice (309 soil rows per column): 24 columns
+#: instead of 48 peak at 3.86 GB instead of 4.15 GB, 5 % slower (12 columns: 3.71 GB, 12 % slower); the hard-soil
+#: lattices (74 soil rows) keep 48. The last bits of the strip values depend on the points grouped in one model
+#: call, so the chunks are a function of the case alone: a case's lattice has the same bits whenever computed
+SOIL_POINTS_PER_CHUNK = 7500
 
 
 @dataclass(frozen=True)
@@ -314,7 +319,8 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
         # columns beyond W_n are outside the force band of that row: their values are never read
     kgrid = g.dk * np.arange(J + 1)
     cheb = chebyshev_nodes(W_i, QS_NODES) if rows_i.size else np.zeros((0, QS_NODES))
-    chunks = [range(c, min(c + COLUMNS_PER_CHUNK, m_struct + 1)) for c in range(0, m_struct + 1, COLUMNS_PER_CHUNK)]
+    per_chunk = max(1, min(COLUMNS_PER_CHUNK, SOIL_POINTS_PER_CHUNK // (J_soil + 1))) if n_s else COLUMNS_PER_CHUNK
+    chunks = [range(c, min(c + per_chunk, m_struct + 1)) for c in range(0, m_struct + 1, per_chunk)]
     for ic, cols in enumerate(chunks):
         kcols = [m for m in cols if m <= M]
         # column buffers filled point by point: k first in memory (contiguous writes), used k last (views)

@@ -163,3 +163,23 @@ def test_saved_lattice_is_exact_and_a_damaged_one_is_recomputed(quick_lattice, t
         assert not path.exists()
         save_lattice(lg, path)
         same(load_lattice(path))
+
+
+def test_smaller_chunks_change_only_the_last_bits(quick_lattice, monkeypatch):
+    """A lattice evaluated in chunks of fewer columns (``SOIL_POINTS_PER_CHUNK``, which caps the soil points of
+    one model call to bound the memory of soft-soil lattices) holds the same values to rounding: the chunks group
+    the points of the model calls, not what is computed. Here 3 columns per chunk against 48."""
+    import pip_tunnel.moving_frame.lattice as lattice
+
+    m, lat = quick_lattice
+    monkeypatch.setattr(lattice, "SOIL_POINTS_PER_CHUNK", 3 * (lat.meta["J_soil"] + 1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        small = lattice_greens(m, lat.spec)
+    assert small.meta["points"] == lat.meta["points"]
+    for name in ("struct", "strip", "kernel_ff", "kernel_strip", "kernel_rails"):
+        a, b = getattr(lat, name), getattr(small, name)
+        scale = np.max(np.abs(a))
+        # complex64 tables: a last-bit change of single precision; complex128: of double precision
+        tol = 1e-6 if a.dtype == np.complex64 else 1e-12
+        assert np.max(np.abs(a - b)) <= tol * scale, name
