@@ -27,7 +27,7 @@ import numpy as np
 from pip_tunnel.store import fingerprint
 from train.forces import WindowWarning
 
-from optim.outputs import Progress
+from optim.outputs import OutputDirError, Progress
 
 __all__ = ["SEED_TABLE7", "BackgroundSaves", "lattice_key", "objective_key", "objective_for", "problem_for",
            "run_ga", "velocity_levels", "final_passby", "evaluate_point", "strong_coupling_check",
@@ -164,7 +164,8 @@ def objective_for(case, *, cache_root=None, progress=None, fresh=False, saves=No
     options = floor_options(case)
     names = ("struct", "strip", "kernel_ff", "kernel_strip", "kernel_rails")
     if lat is None and lpath is not None:
-        computed = floor_host_lattice(case.model, case.grid, options, progress=progress)
+        computed = floor_host_lattice(case.model, case.grid, options, progress=progress,
+                                      before=lambda nbytes: check_free_space(root, nbytes))
         t1 = time.perf_counter()
         save_lattice(computed, lpath)
         # the folder just written, mapped: its files hold the computed arrays byte for byte (one <name>.npy per
@@ -193,6 +194,29 @@ def objective_for(case, *, cache_root=None, progress=None, fresh=False, saves=No
     if progress:
         progress(f"energy objective written to the cache and memory-mapped ({time.perf_counter() - t0:.0f} s)")
     return obj, path
+
+
+#: a case's cache over its Green's functions alone: the objective (forces, responses per bin), the GA checkpoint and
+#: the results add 22 % (H25: 3.24 GB in all, 2.66 GB of Green's functions) to 40 % (S25: 4.34 and 3.09 GB), measured
+CACHE_PER_LATTICE_BYTE = 1.5
+
+
+def check_free_space(root, lattice_bytes: int) -> None:
+    """Raise :class:`~optim.outputs.OutputDirError` before any work if the disk under the cache folder ``root``
+    cannot hold a case's cache: its Green's functions, ``lattice_bytes`` [B], and the rest
+    (:data:`CACHE_PER_LATTICE_BYTE`). A full disk found only when the Green's functions are written would throw
+    away a minute or more of computing."""
+    import shutil
+
+    probe = Path(root)
+    while not probe.exists() and probe != probe.parent:  # the cache folder may not exist yet
+        probe = probe.parent
+    free = shutil.disk_usage(probe).free
+    need = CACHE_PER_LATTICE_BYTE * lattice_bytes
+    if free < need:
+        raise OutputDirError(f"the cache {root} needs about {need / 1e9:.1f} GB for this case (its Green's functions "
+                             f"{lattice_bytes / 1e9:.1f} GB, then the objective and results), and the disk has "
+                             f"{free / 1e9:.1f} GB free: free some space or choose another output or cache folder")
 
 
 def problem_for(case, objective):

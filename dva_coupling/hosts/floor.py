@@ -27,7 +27,8 @@ import numpy as np
 
 from pip_tunnel import checks as chk
 from pip_tunnel.moving_frame.greens import structural_k_window
-from pip_tunnel.moving_frame.lattice import SOIL_PARITY, LatticeGreens, LatticeSpec, lattice_greens, release_heap
+from pip_tunnel.moving_frame.lattice import (SOIL_PARITY, LatticeGreens, LatticeSpec, lattice_greens, lattice_nbytes,
+                                            release_heap)
 from pip_tunnel.moving_frame import MovingFrameGrid
 from pip_tunnel.presets import SEED_FLOOR_POINTS
 from pip_tunnel.track import kelvin_receptance
@@ -38,8 +39,8 @@ from train.unevenness import moving_frame_psd, profile_spectrum, rail_profiles
 
 from dva_coupling.energy import Strip, strip_weights
 
-__all__ = ["FloorHostCase", "FloorHostOptions", "precompute_floor_host", "floor_host_lattice", "rail_tail_at_x0",
-           "axle_receptance", "FRA_MAX_WAVELENGTH"]
+__all__ = ["FloorHostCase", "FloorHostOptions", "precompute_floor_host", "floor_host_lattice",
+           "rail_tail_at_x0", "axle_receptance", "FRA_MAX_WAVELENGTH"]
 
 #: upper wavelength limit of the FRA fit, 1000 ft [m] (docs/theory.md §6)
 FRA_MAX_WAVELENGTH = 304.8
@@ -248,11 +249,7 @@ def precompute_floor_host(model, grid: MovingFrameGrid, options: FloorHostOption
     -------
     FloorHostCase
     """
-    if not isinstance(grid, MovingFrameGrid):
-        raise ValueError(f"grid must be a MovingFrameGrid, got {type(grid).__name__}")
-    opt = FloorHostOptions() if options is None else options
-    if not isinstance(opt, FloorHostOptions):
-        raise ValueError(f"options must be a FloorHostOptions, got {type(opt).__name__}")
+    opt = _options(grid, options)
     chk.one_of("excitation", excitation, EXCITATIONS)
     seed = chk.integer("seed", seed, 0)
     train = Train.preset("seed003") if opt.train is None else opt.train
@@ -284,16 +281,17 @@ def precompute_floor_host(model, grid: MovingFrameGrid, options: FloorHostOption
 
 
 def floor_host_lattice(model, grid: MovingFrameGrid, options: FloorHostOptions | None = None, *,
-                       naive_kernels: bool = False, progress=None) -> LatticeGreens:
+                       naive_kernels: bool = False, progress=None, before=None) -> LatticeGreens:
     """The Green's functions on the lattice that :func:`precompute_floor_host` computes when it is given none
     (the same values): for a caller that keeps them elsewhere first (e.g. writes them to a cache and maps them,
-    so that they are not in memory during the forces and the anti-diagonal sums) and passes them as ``lattice``."""
-    if not isinstance(grid, MovingFrameGrid):
-        raise ValueError(f"grid must be a MovingFrameGrid, got {type(grid).__name__}")
-    opt = FloorHostOptions() if options is None else options
-    if not isinstance(opt, FloorHostOptions):
-        raise ValueError(f"options must be a FloorHostOptions, got {type(opt).__name__}")
-    return _lattice(model, _lattice_spec(model, grid, opt, naive_kernels, None), opt, progress)
+    so that they are not in memory during the forces and the anti-diagonal sums) and passes them as ``lattice``.
+    ``before``: called with the bytes of the tables (:func:`pip_tunnel.moving_frame.lattice.lattice_nbytes`, also
+    about the size of their cache folder) before they are computed, e.g. to check the disk."""
+    opt = _options(grid, options)
+    spec = _lattice_spec(model, grid, opt, naive_kernels, None)
+    if before is not None:
+        before(lattice_nbytes(model, spec))
+    return _lattice(model, spec, opt, progress)
 
 
 def _lattice_spec(model, grid, opt, naive_kernels, lattice) -> LatticeSpec:
@@ -318,6 +316,16 @@ def _lattice(model, spec, opt, progress) -> LatticeGreens:
                  f"columns to {opt.f_max:g} Hz, {len(opt.floor_points)} floor positions, {len(opt.strip.thetas)} "
                  "strip receivers")
     return lattice_greens(model, spec, progress=progress)
+
+
+def _options(grid, options) -> FloorHostOptions:
+    """``options`` (default :class:`FloorHostOptions`), with ``grid`` and it checked."""
+    if not isinstance(grid, MovingFrameGrid):
+        raise ValueError(f"grid must be a MovingFrameGrid, got {type(grid).__name__}")
+    opt = FloorHostOptions() if options is None else options
+    if not isinstance(opt, FloorHostOptions):
+        raise ValueError(f"options must be a FloorHostOptions, got {type(opt).__name__}")
+    return opt
 
 
 def rail_tail_at_x0(track, grid: MovingFrameGrid, g, m, q_max: int, J: int) -> np.ndarray:

@@ -43,8 +43,8 @@ from pip_tunnel.moving_frame.kx_integrals import fit_residues, kernel_transform,
 from pip_tunnel.moving_frame.grid import MovingFrameGrid
 from pip_tunnel.track import kelvin_receptance
 
-__all__ = ["LatticeSpec", "LatticeGreens", "lattice_greens", "SOIL_PARITY", "save_lattice", "load_lattice",
-           "release_heap"]
+__all__ = ["LatticeSpec", "LatticeGreens", "lattice_greens", "lattice_nbytes", "SOIL_PARITY", "save_lattice",
+           "load_lattice", "release_heap"]
 
 
 #: k-parity P of the soil components (u_r, u_θ, u_x, t_r, t_θ, t_x) under x → −x
@@ -205,6 +205,40 @@ def _labels(spec):
     return rails, floor, soil
 
 
+def _strip_rows(model, spec):
+    """K(ω_m) of the strip per column m = 0..M [rad/m] (:func:`_soil_window`) and the largest grid row it reaches,
+    J_soil (−1 without strip receivers)."""
+    ksoil = np.array([_soil_window(model, spec, m) for m in range(spec.m_max + 1)])
+    J_soil = int(min(spec.n_struct_rows - 1, math.floor(ksoil.max() / spec.grid.dk))) if spec.strip else -1
+    return ksoil, J_soil
+
+
+def _tables(spec, J_soil) -> dict:
+    """The tables :func:`lattice_greens` fills, ``{name: (shape in memory, dtype)}``: the kernels column-major
+    (the fixed-frame column m first). complex64 where the values are stored only (rounding 6e-8, far below the
+    truncation tolerances, tol ≥ 1e-6); the rail kernels complex128 (the forces' solves)."""
+    n_y, n_s, n_r = len(spec.floor_points), len(spec.strip), 2 + len(spec.floor_points)
+    J, Q, M = spec.n_struct_rows - 1, spec.q_max, spec.m_max
+    n_sep, n_off = len(spec.separations), len(spec.offsets)
+    out = {"struct": ((2 * n_r, J + 1, J + Q + 1), np.complex64),     # every structural receiver from each rail
+           "strip": ((n_s, 6, 2, J_soil + 1, M + 1), np.complex64),
+           "kernel_ff": ((M + 1, n_y, n_y, n_sep), np.complex64),
+           "kernel_strip": ((M + 1, n_y, n_s, 6, n_off), np.complex64),
+           "kernel_rails": ((M + 1, n_y, 2, n_off), np.complex128)}
+    if spec.naive_kernels:
+        out.update({f"{n}_naive": out[n] for n in ("kernel_ff", "kernel_strip", "kernel_rails")})
+    return out
+
+
+def lattice_nbytes(model, spec: LatticeSpec) -> int:
+    """Bytes of the tables :func:`lattice_greens` computes for ``spec`` (and :func:`save_lattice` writes): what
+    the lattice holds in memory, and about the size of its cache folder (the poles add kilobytes)."""
+    if not isinstance(spec, LatticeSpec):
+        raise ValueError(f"spec must be a LatticeSpec, got {type(spec).__name__}")
+    tables = _tables(spec, _strip_rows(model, spec)[1])
+    return sum(math.prod(shape) * np.dtype(dt).itemsize for shape, dt in tables.values())
+
+
 def _interp_rows(model, spec, sources, receivers, progress):
     """Phase 1: Chebyshev node values of the rows that pass the smoothness check; returns
     (rows, W, node values (n_rows, nR, nS, QS_NODES + 1) with the ω = 0 value last)."""
@@ -289,22 +323,14 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
     direct_rows = np.array([j for j in range(J + 1) if j not in interp_set], int)
     # rail-source functions kept for the moving frame: every structural receiver from each rail
     labels = tuple(f"{label_str(r)}<-rail{i + 1}" for r in structural for i in range(2))
-    # complex64 storage: rounding 6e-8, far below the truncation tolerances (tol ≥ 1e-6)
-    struct = np.zeros((len(labels), J + 1, m_struct + 1), np.complex64)
-    ksoil = np.array([_soil_window(model, spec, m) for m in range(M + 1)])
-    J_soil = int(min(J, math.floor(ksoil.max() / g.dk))) if n_s else -1
-    strip = np.zeros((n_s, 6, 2, J_soil + 1, M + 1), np.complex64)
-    sep = np.asarray(spec.separations, float)
-    off = np.asarray(spec.offsets, float)
+    ksoil, J_soil = _strip_rows(model, spec)
+    tables = _tables(spec, J_soil)
+    struct, strip = (np.zeros(*tables[n]) for n in ("struct", "strip"))
     # kernels are written one column m at a time: column-major memory (m first), exposed in the documented
     # axis order as views
-    kernel_ff = np.moveaxis(np.zeros((M + 1, n_y, n_y, sep.size), np.complex64), 0, 2)
-    kernel_strip = np.moveaxis(np.zeros((M + 1, n_y, n_s, 6, off.size), np.complex64), 0, 3)
-    kernel_rails = np.moveaxis(np.zeros((M + 1, n_y, 2, off.size), complex), 0, 2)
-    naive = ((np.moveaxis(np.zeros_like(np.moveaxis(kernel_ff, 2, 0)), 0, 2),
-              np.moveaxis(np.zeros_like(np.moveaxis(kernel_strip, 3, 0)), 0, 3),
-              np.moveaxis(np.zeros_like(np.moveaxis(kernel_rails, 2, 0)), 0, 2))
-             if spec.naive_kernels else None)
+    axis = {"kernel_ff": 2, "kernel_strip": 3, "kernel_rails": 2}
+    kernel_ff, kernel_strip, kernel_rails = (np.moveaxis(np.zeros(*tables[n]), 0, axis[n]) for n in axis)
+    naive = (tuple(np.moveaxis(np.zeros(*tables[n]), 0, axis[n]) for n in axis) if spec.naive_kernels else None)
     poles_all = []
     n_points = n_refine = 0
     # interpolated rows on every column they cover

@@ -31,3 +31,36 @@ def test_an_error_of_a_background_write_is_raised_when_the_block_ends():
     with pytest.raises(OSError, match="disk full"):
         with BackgroundSaves() as saves:
             saves.submit("Green's functions", fail)
+
+
+def test_a_disk_too_small_for_the_cache_is_reported_before_any_work(tmp_path, monkeypatch):
+    """``objective_for`` with a cache on a disk without room for the case's Green's functions raises an
+    OutputDirError naming the sizes before computing anything (the lattice would take a minute or more, and the
+    write then fail with ENOSPC); with room, the size it checked is that of the lattice folder it then writes."""
+    import shutil
+    from collections import namedtuple
+
+    import optim.workflow as wf
+    from optim.cases.toml_io import load_case
+    from optim.outputs import OutputDirError
+
+    case = load_case("H25", quick=True)
+    usage = namedtuple("usage", "total used free")
+    seen = {}
+    real = wf.check_free_space
+
+    def spy(root, nbytes):
+        seen["bytes"] = nbytes
+        return real(root, nbytes)
+
+    monkeypatch.setattr(shutil, "disk_usage", lambda p: usage(10**12, 10**12 - 10**6, 10**6))
+    with pytest.raises(OutputDirError, match=r"needs about .* GB .* free"):
+        wf.objective_for(case, cache_root=tmp_path / "cache")
+    assert not (tmp_path / "cache" / "lattice").exists() or not any((tmp_path / "cache" / "lattice").iterdir())
+    monkeypatch.undo()
+    monkeypatch.setattr(wf, "check_free_space", spy)
+    wf.objective_for(case, cache_root=tmp_path / "cache")
+    folder = next((tmp_path / "cache" / "lattice").iterdir())
+    written = sum(f.stat().st_size for f in folder.glob("*.npy"))
+    # the .npy headers and the poles add kilobytes
+    assert seen["bytes"] <= written <= seen["bytes"] + 2**20
