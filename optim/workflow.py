@@ -150,7 +150,8 @@ def objective_for(case, *, cache_root=None, progress=None, fresh=False, saves=No
     from dva_coupling.hosts.floor import floor_host_lattice
     from dva_coupling.objective import EnergyObjective, load_objective
     from dva_coupling.objective_tables import ReleasingPages, release_pages
-    from pip_tunnel.moving_frame.lattice import load_lattice, release_heap, save_lattice
+    from pip_tunnel.heap import release_heap
+    from pip_tunnel.moving_frame.lattice import load_lattice, save_lattice
 
     root = None if cache_root is None else Path(cache_root)
     path = None if root is None else root / "objective" / objective_key(case)
@@ -389,7 +390,7 @@ def evaluate_point(case, kind, layout, out_dir, *, cache_root=None, seed=None, l
     # point from it (1.44 GB still resident after an H25 design point, 0.12 GB after the trim, measured; the
     # soft-soil points that follow in the seed-cases study peaked 0.2-0.3 GB higher than alone)
     obj = problem = res = None
-    from pip_tunnel.moving_frame.lattice import release_heap
+    from pip_tunnel.heap import release_heap
 
     release_heap()
     return out

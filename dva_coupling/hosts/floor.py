@@ -27,8 +27,8 @@ import numpy as np
 
 from pip_tunnel import checks as chk
 from pip_tunnel.moving_frame.greens import structural_k_window
-from pip_tunnel.moving_frame.lattice import (SOIL_PARITY, LatticeGreens, LatticeSpec, lattice_greens, lattice_nbytes,
-                                            release_heap)
+from pip_tunnel.heap import release_heap
+from pip_tunnel.moving_frame.lattice import SOIL_PARITY, LatticeGreens, LatticeSpec, lattice_greens, lattice_nbytes
 from pip_tunnel.moving_frame import MovingFrameGrid
 from pip_tunnel.presets import SEED_FLOOR_POINTS
 from pip_tunnel.track import kelvin_receptance

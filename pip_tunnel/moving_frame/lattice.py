@@ -39,12 +39,13 @@ import numpy as np
 from pip_tunnel.moving_frame.windows import barycentric, chebyshev_nodes
 from pip_tunnel.config import QS_K_MIN, QS_NODES, SHARP_POLE_WIDTH
 from pip_tunnel.greens import label_str
+from pip_tunnel.heap import release_heap
 from pip_tunnel.moving_frame.kx_integrals import fit_residues, kernel_transform, near_real_poles, refine_poles, refinement_points
 from pip_tunnel.moving_frame.grid import MovingFrameGrid
 from pip_tunnel.track import kelvin_receptance
 
 __all__ = ["LatticeSpec", "LatticeGreens", "lattice_greens", "lattice_nbytes", "SOIL_PARITY", "save_lattice",
-           "load_lattice", "release_heap"]
+           "load_lattice"]
 
 
 #: k-parity P of the soil components (u_r, u_θ, u_x, t_r, t_θ, t_x) under x → −x
@@ -424,24 +425,6 @@ def lattice_greens(model, spec: LatticeSpec, *, progress=None) -> LatticeGreens:
             "direct_rows": int(direct_rows.size), "seconds": time.perf_counter() - t0, "J_soil": J_soil}
     return LatticeGreens(spec, labels, struct, strip, kernel_ff, kernel_strip, kernel_rails, poles_all, meta,
                          *(naive or (None, None, None)))
-
-
-def release_heap() -> None:
-    """Give the free memory of the C heap back to the system (glibc ``malloc_trim``; elsewhere nothing): the
-    many per-column buffers of a lattice, freed, stay in the heap otherwise (measured 0.3 GB for H25)."""
-    global _TRIM
-    if _TRIM is None:
-        try:
-            import ctypes
-
-            _TRIM = ctypes.CDLL("libc.so.6").malloc_trim
-        except (OSError, AttributeError):
-            _TRIM = False
-    if _TRIM:
-        _TRIM(0)
-
-
-_TRIM = None
 
 
 def _refine_chunk(model, g, infos, J_ms, kgrid, sources, structural, soil, n_y):
