@@ -28,6 +28,7 @@ command imports what it needs when it runs.
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 import warnings
 from importlib import import_module
@@ -95,8 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``tunnelvib`` console script; returns the exit code.
 
-    0 success; 1 invalid parameters (reported by the library), or a study some of whose points failed (named
-    on stderr); 2 bad command line, an invalid case (file)
+    0 success; 1 invalid parameters (reported by the library), a full disk, or a study some of whose points
+    failed (named on stderr); 2 bad command line, an invalid case (file)
     (:class:`optim.cases.CaseError`), a malformed input file such as a study file (:class:`optim.outputs.InputError`)
     or an output folder that cannot be written; 130 interrupted (Ctrl-C: finished chunks stay cached, the same
     command resumes). A ``ValueError`` with an ``exit_code`` attribute exits with that code.
@@ -124,6 +125,12 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:  # invalid parameters reported by the library: a message, not a traceback
         print(f"tunnelvib {args.command}: error: {exc}", file=sys.stderr)
         return getattr(exc, "exit_code", 1)  # CaseError, InputError (a malformed case or study file): 2
+    except OSError as exc:  # a full disk is the user's to fix, not a bug: a message; any other OSError a traceback
+        if exc.errno not in (errno.ENOSPC, errno.EDQUOT):
+            raise
+        print(f"tunnelvib {args.command}: error: the disk is full ({exc}): free some space or choose another "
+              "output folder; the stages already cached are kept, and the same command resumes from them", file=sys.stderr)
+        return 1
     print(result.summary)
     if result.exit_code:  # finished, not fully successful (e.g. a study with failed points): the summary says why
         print(f"tunnelvib {args.command}: error: {result.extra.get('error', 'the job did not fully succeed')}",

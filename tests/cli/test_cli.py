@@ -1,6 +1,8 @@
 """The tunnelvib command line, the PiP point-load job (optim.cli.pip.pip_point_load) and its built-in checks."""
 from __future__ import annotations
 
+import errno
+import os
 import subprocess
 import sys
 
@@ -296,3 +298,25 @@ def test_passby_quick(tmp_path, capsys, monkeypatch):
     with pytest.raises(SystemExit) as e:
         main(["passby", "--case", "X99"])
     assert e.value.code == 2
+
+
+@pytest.mark.parametrize("code, message", [(errno.ENOSPC, True), (errno.EACCES, False)])
+def test_a_full_disk_is_one_line_not_a_traceback(code, message, monkeypatch, capsys):
+    """A job that runs out of disk (ENOSPC) ends with exit 1 and one line saying so and what to do; any other
+    OSError is a bug's or the system's and keeps its traceback."""
+    import types
+
+    import optim.cli.registry as registry
+
+    def run(config, out, *, fresh=False, log=None):
+        raise OSError(code, os.strerror(code))
+
+    job = types.SimpleNamespace(writes_files=False, config_from_args=lambda args: None, kernels=(), run=run)
+    monkeypatch.setattr(registry, "get_job", lambda name: job)
+    if message:
+        assert main(["info"]) == 1
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "tunnelvib info: error: the disk is full" in err and "free some space" in err
+    else:
+        with pytest.raises(PermissionError):
+            main(["info"])
