@@ -16,6 +16,7 @@ the point evaluator of a batch study (:mod:`optim.studies`, the default ``Hooks.
 from __future__ import annotations
 
 import math
+import shutil
 import threading
 import time
 import warnings
@@ -30,7 +31,8 @@ from train.forces import WindowWarning
 from optim.outputs import OutputDirError, Progress
 
 __all__ = ["SEED_TABLE7", "BackgroundSaves", "lattice_key", "objective_key", "objective_for", "problem_for",
-           "run_ga", "velocity_levels", "final_passby", "evaluate_point", "strong_coupling_check",
+           "run_ga", "velocity_levels", "final_passby", "evaluate_point", "strong_coupling_check", "window_figures",
+           "check_free_space",
            "floor_options", "realisation_objective"]
 
 #: seed 003 Table 7: y_d [m], l_d [m], f_d [Hz], c_d [N s/m], IL [dB]; 15 absorbers of 800 kg
@@ -207,8 +209,6 @@ def check_free_space(root, lattice_bytes: int) -> None:
     cannot hold a case's cache: its Green's functions, ``lattice_bytes`` [B], and the rest
     (:data:`CACHE_PER_LATTICE_BYTE`). A full disk found only when the Green's functions are written would throw
     away a minute or more of computing."""
-    import shutil
-
     probe = Path(root)
     while not probe.exists() and probe != probe.parent:  # the cache folder may not exist yet
         probe = probe.parent
@@ -346,6 +346,16 @@ def final_passby(objective, layout, *, store=None, key=None, progress=None):
     return ev, bands, lv0, lv1
 
 
+def window_figures(objective) -> dict | None:
+    """The moving-frame window of ``objective``'s case: ``{"length_m": L [m], "rail_receptance_at_half_window":
+    |H_r(L/2)|/|H_r(0)| [-]}`` (the periodic images in the forces, :func:`train.forces.axle_rail_receptance`), or
+    None for an objective saved without them."""
+    meta = objective.case.meta
+    if "rail_wrap" not in meta:
+        return None
+    return {"length_m": 2.0 * float(meta["half_window_m"]), "rail_receptance_at_half_window": float(meta["rail_wrap"])}
+
+
 def evaluate_point(case, kind, layout, out_dir, *, cache_root=None, seed=None, log=None) -> dict:
     """One point of a batch study: the IL of a fixed layout (``kind="layout"``) or a GA design (``"design"``).
 
@@ -381,10 +391,10 @@ def evaluate_point(case, kind, layout, out_dir, *, cache_root=None, seed=None, l
                "y_d_m": v["y_d"], "l_d_m": v["l_d"], "f_d_Hz": v["f_d"], "c_d_Ns_per_m": v["c_d"], "m_d_kg": v["m_d"]}
     else:
         raise ValueError(f"evaluate_point kind must be 'layout' or 'design', got {kind!r}")
-    meta = obj.case.meta
-    if "rail_wrap" in meta:  # the moving-frame window L and the rails' receptance at L/2 over its peak
-        out["window_length_m"] = 2.0 * float(meta["half_window_m"])
-        out["rail_receptance_at_half_window"] = float(meta["rail_wrap"])
+    w = window_figures(obj)
+    if w is not None:
+        out["window_length_m"] = w["length_m"]
+        out["rail_receptance_at_half_window"] = w["rail_receptance_at_half_window"]
     out["seconds"] = time.perf_counter() - t0
     # what the point freed goes back to the system, not to this process's heap: a study's worker starts its next
     # point from it (1.44 GB still resident after an H25 design point, 0.12 GB after the trim, measured; the

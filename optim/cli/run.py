@@ -257,16 +257,14 @@ def _design_job(cfg: DesignConfig, out_dir, *, fresh: bool, log: TextIO | None) 
 
 
 def _window_summary(obj) -> dict | None:
-    """The moving-frame window L [m] and the rails' receptance at L/2 relative to its peak [-] (the periodic
-    images in the forces, :func:`train.forces.axle_rail_receptance`), or None for an objective saved without
-    them."""
+    """The window figures of :func:`optim.workflow.window_figures` with the tolerance the rails' receptance is
+    compared with, or None."""
     from pip_tunnel.config import WRAP_TOL
 
-    meta = obj.case.meta
-    if "rail_wrap" not in meta:
-        return None
-    return {"length_m": 2.0 * float(meta["half_window_m"]), "rail_receptance_at_half_window": float(meta["rail_wrap"]),
-            "tolerance": WRAP_TOL}
+    from optim.workflow import window_figures
+
+    w = window_figures(obj)
+    return None if w is None else dict(w, tolerance=WRAP_TOL)
 
 
 def _window_line(w) -> list:
