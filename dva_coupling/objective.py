@@ -136,9 +136,8 @@ class EnergyObjective(GeometryTables):
             ws = c.weight[:, :, J - Js: J + Js + 1]          # (n_exc, M, n_ps)
             e = np.einsum("mt,etcmp,etcmp->emp", self._c, s[:, :, :3], np.conj(s[:, :, 3:]))
             self._c0 = np.real(np.sum(ws * e, axis=(0, 2)))
-            # the strip field per bin with frequency and bin leading, for the geometry products
-            n_exc, n_t, _, M, n_ps = s.shape
-            self._strip_T = np.ascontiguousarray(np.moveaxis(s.reshape(n_exc, n_t * 6, M, n_ps), 1, -1))
+            # the strip field on the bins of the cross sums, for the geometry products
+            self._cross_tables()
         self._pool = None
 
     # ---- construction --------------------------------------------------------------------------------
@@ -372,10 +371,10 @@ class EnergyObjective(GeometryTables):
         with f = D z the absorber forces per bin (D = diag(k*)(I − H diag(k*))⁻¹, z the floor response at the
         absorbers), Y[m, t, c, a] = Σ_{e, p in the soil window} w s⁰ conj(f_a) (M, n_θ, 6, n_a) and
         Q = Σ_{e, all p} w f fᴴ = D C_zz Dᴴ (M, n_a, n_a), C_zz of the geometry's tables."""
-        wz = self._weighted_z(g["iy"], g["xd"], self._soil_bins())           # (n_exc, M, n_ps, n_a)
-        # Σ w s⁰ conj(z_b) from the strip field with frequency first, 32 frequencies per product: no complex128
-        # copy of the whole strip field (3 GB for S25)
-        n_exc, M, n_ps, n_r = self._strip_T.shape                          # (n_exc, M, n_ps, 6 n_θ)
+        wz = self._weighted_z(g["iy"], g["xd"], self._cross_bins)            # (n_exc, M, n_w, n_a)
+        # Σ w s⁰ conj(z_b) over the bins of the cross sums (the geometry tables' X), from the strip field with
+        # frequency first, 32 frequencies per product: no complex128 copy of the whole strip field
+        n_exc, M, n_ps, n_r = self._strip_T.shape                          # (n_exc, M, n_w, 6 n_θ)
         n_a = wz.shape[-1]
         G = np.zeros((M, n_r, n_a), complex)
         for e in range(n_exc):
@@ -574,8 +573,6 @@ def load_objective(path, *, mmap: bool = True) -> EnergyObjective:
     obj._s0 = np.asarray(a["s0"]) if "s0" in a else None
     obj._geo, obj._zcache, obj._qcache, obj._pool = OrderedDict(), {}, {}, None
     if obj.excitation == "expected":
-        s = case.strip_resp
-        n_exc, n_t, _, M, n_ps = s.shape
-        obj._strip_T = np.ascontiguousarray(np.moveaxis(np.asarray(s).reshape(n_exc, n_t * 6, M, n_ps), 1, -1))
+        obj._cross_tables()
     obj._init_args = {}
     return obj

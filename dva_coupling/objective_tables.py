@@ -19,12 +19,13 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from pip_tunnel import checks as chk
 from pip_tunnel.moving_frame.lattice import SOIL_PARITY
 
 from dva_coupling.absorber import layout_arrays
 
-__all__ = ["GeometryTables", "map_frequency_blocks", "FREQUENCY_BLOCKS", "GEOMETRY_CACHE", "GEOMETRY_BYTES",
-           "ZZ_CACHE", "RESIDENT_FLOOR_POINTS", "release_pages", "ReleasingPages"]
+__all__ = ["GeometryTables", "map_frequency_blocks", "cross_bins", "take_bins", "CROSS_BIN_TOL", "FREQUENCY_BLOCKS",
+           "GEOMETRY_CACHE", "GEOMETRY_BYTES", "ZZ_CACHE", "RESIDENT_FLOOR_POINTS", "release_pages", "ReleasingPages"]
 
 #: geometries kept in the per-geometry cache (least recently used evicted): each ~12 MB for 15 absorbers on the
 #: seed grid (expected excitation: H, P, X, C_zz and the modal T; ~8 MB for a realisation), the strip field per
@@ -40,6 +41,15 @@ GEOMETRY_BYTES = 1.0e9
 RESIDENT_FLOOR_POINTS = 4
 #: pairs of floor lines whose C_zz weights are kept (9 MB per line on the seed grid, 18 MB per pair of lines)
 ZZ_CACHE = 24
+
+
+#: bins of the expected cross sums kept per frequency (:func:`cross_bins`): every bin where the bound of some
+#: receiver component's terms reaches this fraction of its largest value at that frequency. The bins left out
+#: then sum to less than 617 × 1e-10 ≈ 6e-8 of it (S25's 617 soil bins), below the rounding of the sums'
+#: single-precision products. Measured on the seed grid: S25 keeps 169 of its 617 soil bins per frequency, its
+#: energies then equal those of the whole window to 1.4e-11, and the GA's cross sums cost 2.7 × less; H25 keeps
+#: 128 of 147 (tests/dva_coupling/test_objective.py)
+CROSS_BIN_TOL = 1e-10
 
 
 #: frequency blocks of the per-geometry tables (the expected cross sums :meth:`GeometryTables._zs_cross`, the row
@@ -110,8 +120,8 @@ class GeometryTables:
     def _zs_cross(self, iy, xs, ms):
         """E[z⁰(x, floor point iy) s⁰ᴴ] per frequency of the block ``ms`` (a slice of the frequency axis) for the
         positions ``xs`` of one row, (m, n_x, 6 n_θ) (expected excitation): the sum over bins p and excitations e
-        of weight · z⁰ · conj(s⁰), z⁰ per bin = floor_resp e^{−ik_p x}; one batched (n_x × n_ps) @ (n_ps × 6 n_θ)
-        single-precision product per (e, m).
+        of weight · z⁰ · conj(s⁰), z⁰ per bin = floor_resp e^{−ik_p x}, over each frequency's kept bins
+        (:func:`cross_bins`); one batched (n_x × n_w) @ (n_w × 6 n_θ) single-precision product per (e, m).
         Computed per row and not shared between geometries: the bits of a single-precision product depend on the
         batch (its size and the row's place in it, measured), so a value must come from the same batch whatever
         was evaluated before (a reloaded objective or a pool worker then gives the same energies to the last
@@ -122,14 +132,33 @@ class GeometryTables:
         geometries on average. (The left factor is rounded to single precision as it is formed, without a
         double-precision temporary: the same values, 1.5 × faster.)"""
         c = self.case
-        J, Js = (c.floor_resp.shape[-1] - 1) // 2, (c.strip_resp.shape[-1] - 1) // 2
-        sl = slice(J - Js, J + Js + 1)
-        ph = np.exp(1j * np.outer(xs, c.k[sl]))                                                  # (n_x, n_ps)
-        cw = np.conj(c.weight[:, ms, sl] * c.floor_resp[:, iy, ms, sl])                         # (n_exc, m, n_ps)
-        lhs = np.empty(cw.shape[:2] + (len(xs), cw.shape[2]), np.complex64)                      # (n_exc, m, n_x, n_ps)
-        np.multiply(cw[:, :, None, :], ph[None, None], out=lhs, casting="same_kind")
+        bins = self._cross_bins[ms]                                                              # (m, n_w)
+        # e^{ik x} on each frequency's bins k_{p0} + jΔk: e^{ik_{p0} x} e^{ijΔk x}
+        dk = c.k[1] - c.k[0]
+        ph = np.exp(1j * np.outer(xs, c.k[bins[:, 0]]))[:, :, None] \
+            * np.exp(1j * dk * np.outer(xs, np.arange(bins.shape[1])))[:, None, :]           # (n_x, m, n_w)
+        cw = np.conj(take_bins(c.weight[:, ms], bins) * take_bins(c.floor_resp[:, iy, ms], bins))  # (n_exc, m, n_w)
+        lhs = np.empty(cw.shape[:2] + (len(xs), cw.shape[2]), np.complex64)                      # (n_exc, m, n_x, n_w)
+        np.multiply(cw[:, :, None, :], np.swapaxes(ph, 0, 1)[None], out=lhs, casting="same_kind")
         # Σ_p wz conj(s) = conj(Σ_p conj(wz) s); one product per (e, m): its bits do not depend on the block
         return np.conj(np.sum(lhs @ self._strip_T[:, ms], axis=0))
+
+    def _cross_tables(self, tol: float | None = None) -> None:
+        """The expected cross sums' tables: ``_cross_bins``, each frequency's kept bins (:func:`cross_bins` with
+        ``tol``, default :data:`CROSS_BIN_TOL`), and ``_strip_T``, the strip field on them with frequency and bin
+        leading, (n_exc, M, n_w, 6 n_θ) complex64, filled 64 frequencies at a time. Clears the geometry cache."""
+        c = self.case
+        s = c.strip_resp
+        n_exc, n_t, n_c, M, n_ps = s.shape
+        bins = cross_bins(c.weight, c.floor_resp, s, CROSS_BIN_TOL if tol is None else tol)
+        rel = bins - (c.floor_resp.shape[-1] - n_ps) // 2                  # into the soil window
+        out = np.empty((n_exc, M, bins.shape[1], n_t * n_c), np.complex64)
+        flat = s.reshape(n_exc, n_t * n_c, M, n_ps)
+        for e in range(n_exc):
+            for m0 in range(0, M, 64):
+                out[e, m0:m0 + 64] = np.moveaxis(take_bins(flat[e, :, m0:m0 + 64], rel[m0:m0 + 64]), 0, -1)
+        self._cross_bins, self._strip_T = bins, out
+        self._geo.clear()
 
     def _czz_rows(self, ia, xa, ib, xb):
         """C_zz between the absorbers of two rows (floor points ia, ib at positions xa, xb), (M, n_a, n_b): the
@@ -248,13 +277,19 @@ class GeometryTables:
     def _weighted_z(self, iy, xd, sl) -> np.ndarray:
         """zs · w · conj(z⁰) per moving-frame bin of ``sl`` at the absorbers (floor indices ``iy``, positions
         ``xd`` [m]), shape (n_exc, M, n_p, n_a): the left factor of every cross sum Σ_bins w (response) conj(z⁰)
-        of the expected pass-by (zs: the reading's scale of z⁰, :meth:`_host`)."""
+        of the expected pass-by (zs: the reading's scale of z⁰, :meth:`_host`). ``sl``: a slice of the bins, or
+        each frequency's bins (M, n_p) (:func:`cross_bins`)."""
         c = self.case
-        kk = c.k[sl]
         zs = self.speed if self.reading == "no_1_over_v" else 1.0
-        wz = np.stack([np.conj(np.asarray(c.floor_resp[:, i, :, sl]) * np.exp(-1j * kk * x)) for i, x in zip(iy, xd)],
-                      -1)
-        wz *= zs * c.weight[:, :, sl, None]
+        if isinstance(sl, slice):
+            kk, w = c.k[sl], c.weight[:, :, sl]
+            wz = np.stack([np.conj(np.asarray(c.floor_resp[:, i, :, sl]) * np.exp(-1j * kk * x))
+                           for i, x in zip(iy, xd)], -1)
+        else:
+            kk, w = c.k[sl], take_bins(c.weight, sl)
+            wz = np.stack([np.conj(take_bins(c.floor_resp[:, i], sl) * np.exp(-1j * kk * x)) for i, x in zip(iy, xd)],
+                          -1)
+        wz *= zs * w[..., None]
         return wz
 
     @staticmethod
@@ -337,6 +372,56 @@ class _Geometry(dict):
             raise KeyError(key)
         self["A"] = a = self._strip_field()
         return a
+
+
+def take_bins(a, bins) -> np.ndarray:
+    """``a[..., m, bins[m]]``: the last axis of ``a`` (..., m, K) at each frequency's bins ``bins`` (m, n_w)."""
+    return np.take_along_axis(np.asarray(a), np.broadcast_to(bins, np.shape(a)[:-2] + bins.shape), axis=-1)
+
+
+def cross_bins(weight, floor_resp, strip, tol: float = CROSS_BIN_TOL) -> np.ndarray:
+    """The bins of the expected cross sums Σ_p w z⁰ conj(s⁰) per frequency: (M, n_w) indices into the floor
+    response's bins, the same number n_w at every frequency, consecutive, inside the soil window.
+
+    Kept at frequency m: the extent of the bins p where, for some strip component r, the bound
+    b_r(m, p) = max_e w(e, m, p) · max_y |z⁰(e, y, m, p)| · |s⁰_r(e, m, p)| of the sum's terms reaches ``tol``
+    times its largest value over p (``tol`` = 0 keeps the whole soil window); n_w is the widest extent, each
+    frequency's window centred on its extent and moved inside the soil window.
+
+    Parameters
+    ----------
+    weight : ndarray, shape (n_exc, M, 2J + 1)
+        E|Ê|² per bin [m² s²].
+    floor_resp : ndarray(complex), shape (n_exc, n_y, M, 2J + 1)
+        The floor points' response per bin [m s].
+    strip : ndarray(complex), shape (n_exc, n_θ, 6, M, 2J_s + 1)
+        The strip's per bin, the soil window p = −J_s..J_s [m s, Pa s].
+    tol : float
+        In [0, 1).
+    """
+    tol = chk.in_range("cross_bins tol", tol, 0.0, 1.0, hi_open=True)
+    n_exc, n_t, n_c, M, n_ps = strip.shape
+    J, Js = (floor_resp.shape[-1] - 1) // 2, (n_ps - 1) // 2
+    sl = slice(J - Js, J + Js + 1)
+    keep = np.zeros((M, n_ps), bool)
+    if tol == 0.0:
+        keep[:] = True
+    else:
+        zw = np.zeros((n_exc, M, n_ps))
+        for e in range(n_exc):
+            for y in range(floor_resp.shape[1]):
+                np.maximum(zw[e], np.abs(np.asarray(floor_resp[e, y, :, sl])), out=zw[e])
+        zw *= weight[:, :, sl]
+        for t in range(n_t):
+            for r in range(n_c):
+                b = np.max(zw * np.abs(np.asarray(strip[:, t, r])), axis=0)                   # (M, n_ps)
+                keep |= b >= tol * np.max(b, axis=1, keepdims=True)
+    has = keep.any(axis=1)
+    lo = np.where(has, np.argmax(keep, axis=1), 0)
+    hi = np.where(has, n_ps - 1 - np.argmax(keep[:, ::-1], axis=1), 0)
+    n_w = int(np.max(hi - lo + 1))
+    p0 = np.clip((lo + hi + 1 - n_w) // 2, 0, n_ps - n_w)
+    return (J - Js) + p0[:, None] + np.arange(n_w)
 
 
 def weights_blocks(c, A):

@@ -163,3 +163,66 @@ def test_release_tables_changes_no_value(quick_objective, tmp_path):
     obj.release_tables()
     assert not obj._geo
     assert (obj.energy(), obj.energy(ROW)) == before
+
+
+def test_the_cross_sums_leave_out_only_bins_that_do_not_count(quick_objective):
+    """The expected cross sums run over each frequency's kept bins (objective_tables.cross_bins, default
+    tolerance CROSS_BIN_TOL = 1e-10 of the frequency's largest term). Against the whole soil window (tol = 0), on
+    one and two rows and through both computations of E′ (energy(): the geometry tables; evaluate(): the bin
+    sums): the default gives the same energies to 1e-12 with fewer bins, and even tol = 1e-3, which drops more
+    than a third of the quick grid's bins, stays within 1e-7 (measured: 3e-9; the default on the full S25 grid,
+    169 of 617 bins: 1.4e-11)."""
+    from collections import OrderedDict
+    import copy
+
+    def with_tol(tol):
+        o = copy.copy(quick_objective)
+        o._geo = OrderedDict()
+        o._cross_tables(tol=tol)
+        return o
+
+    full, coarse = with_tol(0.0), with_tol(1e-3)
+    n_ps = quick_objective.case.strip_resp.shape[-1]
+    assert full._cross_bins.shape[1] == n_ps
+    assert quick_objective._cross_bins.shape[1] < n_ps
+    assert coarse._cross_bins.shape[1] < 0.65 * n_ps
+    two = [ROW, AbsorberRow(Absorber(500.0, 45.0, 10e3), y=1.05, spacing=2.0, count=5)]
+    for layout in (ROW, two, AbsorberRow(Absorber(800.0, 28.0, 40e3), y=0.05, spacing=8.0, count=15)):
+        ref = full.energy(layout)
+        assert quick_objective.energy(layout) == pytest.approx(ref, rel=1e-12)
+        assert coarse.energy(layout) == pytest.approx(ref, rel=1e-7)
+        assert coarse.energy(layout) != ref
+    ref = full.evaluate(ROW).energy_with
+    assert quick_objective.evaluate(ROW).energy_with == pytest.approx(ref, rel=1e-12)
+    assert coarse.evaluate(ROW).energy_with == pytest.approx(ref, rel=1e-7)
+
+
+def test_cross_bins_hold_every_bin_above_the_tolerance():
+    """cross_bins on a synthetic sum whose terms are a Gaussian in the bin at each frequency (centre and width
+    varying with the frequency): the kept bins are consecutive, as many at every frequency, inside the soil
+    window, and hold every bin whose term reaches tol times the frequency's largest; tol = 0 keeps the whole
+    window; a tolerance outside [0, 1) is refused."""
+    from dva_coupling.objective_tables import cross_bins
+
+    M, J, Js = 6, 40, 25
+    p = np.arange(-J, J + 1)
+    centre, width = np.linspace(-10, 12, M), np.linspace(2.0, 4.0, M)
+    g = np.exp(-0.5 * ((p[None] - centre[:, None]) / width[:, None]) ** 2)        # (M, 2J + 1)
+    weight = np.stack([g, 0.5 * g])
+    floor = np.ones((2, 3, M, 2 * J + 1), complex)
+    strip = np.ones((2, 2, 6, M, 2 * Js + 1), complex)
+    strip[:, 1, 4] *= 1e-30                                                          # another unit: judged alone
+    tol = 1e-6
+    bins = cross_bins(weight, floor, strip, tol)
+    assert bins.shape[0] == M and np.all(np.diff(bins, axis=1) == 1)
+    assert bins.min() >= J - Js and bins.max() <= J + Js
+    for m in range(M):
+        need = np.flatnonzero(g[m, J - Js: J + Js + 1] >= tol * g[m, J - Js: J + Js + 1].max()) + J - Js
+        assert set(need) <= set(bins[m])
+    widest = max(np.ptp(np.flatnonzero(g[m, J - Js: J + Js + 1] >= tol * g[m, J - Js: J + Js + 1].max())) + 1
+                 for m in range(M))
+    assert bins.shape[1] == widest
+    assert np.array_equal(cross_bins(weight, floor, strip, 0.0), np.broadcast_to(np.arange(J - Js, J + Js + 1),
+                                                                                   (M, 2 * Js + 1)))
+    with pytest.raises(ValueError, match=r"tol must be in \[0.0, 1.0\)"):
+        cross_bins(weight, floor, strip, 1.0)
