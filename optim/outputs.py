@@ -19,8 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TextIO
 
-__all__ = ["JobResult", "OutputDirError", "InputError", "prepare_out_dir", "check_nonnegative_int", "Progress",
-           "write_text", "save_npz", "save_figure", "read_input_file", "show_warning", "MAX_INPUT_BYTES"]
+__all__ = ["JobResult", "OutputDirError", "InputError", "prepare_out_dir", "free_bytes", "check_nonnegative_int",
+           "Progress", "write_text", "save_npz", "save_figure", "read_input_file", "show_warning", "MAX_INPUT_BYTES"]
 
 #: largest case or study file read [bytes]: the largest real one is a few kB; the limit keeps a mistaken path
 #: (a log, a data file, /dev/zero) from being read whole into memory
@@ -121,6 +121,17 @@ def prepare_out_dir(path) -> Path:
     except OSError as exc:
         raise OutputDirError(f"cannot write into output folder '{p}': {exc.strerror or exc}") from None
     return p
+
+
+def free_bytes(path) -> int:
+    """Free bytes on the disk of ``path``, or of its nearest existing parent when it does not exist yet (a cache
+    folder created later) [B]."""
+    import shutil
+
+    probe = Path(path)
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    return shutil.disk_usage(probe).free
 
 
 def read_input_file(path, what: str, error=None, *, max_bytes: int = MAX_INPUT_BYTES) -> bytes:

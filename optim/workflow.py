@@ -16,7 +16,6 @@ the point evaluator of a batch study (:mod:`optim.studies`, the default ``Hooks.
 from __future__ import annotations
 
 import math
-import shutil
 import threading
 import time
 import warnings
@@ -28,7 +27,7 @@ import numpy as np
 from pip_tunnel.store import fingerprint
 from train.forces import WindowWarning
 
-from optim.outputs import OutputDirError, Progress
+from optim.outputs import OutputDirError, Progress, free_bytes
 
 __all__ = ["SEED_TABLE7", "BackgroundSaves", "lattice_key", "objective_key", "objective_for", "problem_for",
            "run_ga", "velocity_levels", "final_passby", "evaluate_point", "strong_coupling_check", "window_figures",
@@ -209,10 +208,7 @@ def check_free_space(root, lattice_bytes: int) -> None:
     cannot hold a case's cache: its Green's functions, ``lattice_bytes`` [B], and the rest
     (:data:`CACHE_PER_LATTICE_BYTE`). A full disk found only when the Green's functions are written would throw
     away a minute or more of computing."""
-    probe = Path(root)
-    while not probe.exists() and probe != probe.parent:  # the cache folder may not exist yet
-        probe = probe.parent
-    free = shutil.disk_usage(probe).free
+    free = free_bytes(root)
     need = CACHE_PER_LATTICE_BYTE * lattice_bytes
     if free < need:
         raise OutputDirError(f"the cache {root} needs about {need / 1e9:.1f} GB for this case (its Green's functions "
@@ -364,14 +360,8 @@ def evaluate_point(case, kind, layout, out_dir, *, cache_root=None, seed=None, l
     """
     from dva_coupling import Absorber, AbsorberRow
 
-    if seed is not None:
-        case = case.with_(profile_seed=int(seed), ga=case.ga.__class__(**{**asdict(case.ga), "seed": int(seed)}))
     t0 = time.perf_counter()
-    if kind == "layout":
-        from dataclasses import replace
-
-        # a fixed layout needs the Green's functions of its own row only
-        case = case.with_(design=replace(case.design, positions=(float(layout["y_d"]),)))
+    case = _point_case(case, kind, layout, seed)
     progress = None if log is None else Progress(log)
     with warnings.catch_warnings():  # the window's figure is a result of the point (below), not a warning
         warnings.simplefilter("ignore", WindowWarning)
@@ -404,6 +394,46 @@ def evaluate_point(case, kind, layout, out_dir, *, cache_root=None, seed=None, l
 
     release_heap()
     return out
+
+
+def _point_case(case, kind, layout, seed):
+    """The case a study point evaluates: ``seed`` as its profile and GA seeds; for a fixed layout, the layout's
+    floor position as the only candidate (its Green's functions are those of its own row only)."""
+    if seed is not None:
+        case = case.with_(profile_seed=int(seed), ga=case.ga.__class__(**{**asdict(case.ga), "seed": int(seed)}))
+    if kind == "layout":
+        case = case.with_(design=replace(case.design, positions=(float(layout["y_d"]),)))
+    return case
+
+
+_LATTICE_BYTES = {}  # lattice_key -> lattice_nbytes: a study's points share their Green's functions
+
+
+def _cache_needs(case, kind, layout, *, cache_root, seed=None) -> dict:
+    """What a study point would add to the cache ``cache_root`` [B], per cache folder it would write and that is
+    not there yet: ``{folder: bytes}``, its Green's functions (``lattice_nbytes``, from their spec: about a second
+    of model evaluations per new set) and its objective with the GA's files ((:data:`CACHE_PER_LATTICE_BYTE` − 1)
+    times that). The study runner sums it over the points to do, each folder once, and checks the disk before
+    the first point (:func:`optim.studies.run.run_study`); each point checks again for itself
+    (:func:`check_free_space`)."""
+    from dva_coupling.hosts.floor import floor_host_lattice_nbytes
+
+    case = _point_case(case, kind, layout, seed)
+    root, key = Path(cache_root), lattice_key(case)
+    lpath, opath = root / "lattice" / key, root / "objective" / objective_key(case)
+    if opath.is_dir():
+        return {}
+    if key not in _LATTICE_BYTES:
+        _LATTICE_BYTES[key] = floor_host_lattice_nbytes(case.model, case.grid, floor_options(case))
+    n = _LATTICE_BYTES[key]
+    need = {str(opath): (CACHE_PER_LATTICE_BYTE - 1.0) * n}
+    if not lpath.is_dir():
+        need[str(lpath)] = float(n)
+    return need
+
+
+#: the study runner's disk check before the first point (optim.studies.run)
+evaluate_point.cache_needs = _cache_needs
 
 
 def strong_coupling_check(case, objective, layout, n, *, cache_root=None, store=None, key=None, progress=None):

@@ -40,7 +40,7 @@ from train.unevenness import moving_frame_psd, profile_spectrum, rail_profiles
 from dva_coupling.energy import Strip, strip_weights
 
 __all__ = ["FloorHostCase", "FloorHostOptions", "precompute_floor_host", "floor_host_lattice",
-           "rail_tail_at_x0", "axle_receptance", "FRA_MAX_WAVELENGTH"]
+           "floor_host_lattice_nbytes", "rail_tail_at_x0", "axle_receptance", "FRA_MAX_WAVELENGTH"]
 
 #: upper wavelength limit of the FRA fit, 1000 ft [m] (docs/theory.md §6)
 FRA_MAX_WAVELENGTH = 304.8
@@ -292,6 +292,12 @@ def floor_host_lattice(model, grid: MovingFrameGrid, options: FloorHostOptions |
     if before is not None:
         before(lattice_nbytes(model, spec))
     return _lattice(model, spec, opt, progress)
+
+
+def floor_host_lattice_nbytes(model, grid: MovingFrameGrid, options: FloorHostOptions | None = None) -> int:
+    """Bytes of the Green's functions :func:`floor_host_lattice` would compute (about the size of their cache
+    folder), from their spec alone: a second or so of model evaluations (the structural window), no lattice."""
+    return lattice_nbytes(model, _lattice_spec(model, grid, _options(grid, options), False, None))
 
 
 def _lattice_spec(model, grid, opt, naive_kernels, lattice) -> LatticeSpec:

@@ -22,6 +22,9 @@ name in the process that runs the point)::
   Units come from an optional ``evaluate_point.units`` dict, else from the name's suffix (``_dB``, ``_J``,
   ``_m``, ``_Hz``, ``_Ns_per_m``, ...). An exception marks the point failed (its type and message recorded) and
   the study goes on; a ``KeyboardInterrupt`` stops the study (exit 130, finished points kept).
+- optional ``evaluate_point.cache_needs(case, kind, layout, *, cache_root, seed) -> {folder: bytes}``: what a point
+  would add to the cache root; summed over the points to do (each folder once), it is checked against the free
+  disk before the first point (:func:`_check_disk`).
 
 **Runs.** Every point is written the moment it finishes (``points/NNNN.json``, atomic). Running the same command
 again, after a crash or even ``kill -9``, computes only the points without a file whose key (a fingerprint of the
@@ -431,6 +434,7 @@ def run_study(study: Study, out_dir, *, runner=None, fresh: bool = False, retry_
     prog(f"study {study.path.name}: {len(study.points)} points, {len(done) - len(kept)} finished earlier, "
          f"{len(kept)} from the result cache, {len(todo)} to do ({len(leaders)} new Green's-function sets); "
          f"cache {cache_root}")
+    _check_disk(study, todo, cache_root, limit, prog)
     own = runner is None
     runner = SerialRunner() if own else runner
     serial = isinstance(runner, SerialRunner)
@@ -471,6 +475,38 @@ def run_study(study: Study, out_dir, *, runner=None, fresh: bool = False, retry_
                    f"{len(kept)} from the result cache; "
                    f"{sum(r['runtime_s'] for r in results.values()):.1f} s of evaluation\n" + res.summary)
     return res
+
+
+def _check_disk(study: Study, todo: list, cache_root: Path, limit: float | None, prog) -> None:
+    """Before the first point: the disk under ``cache_root`` must hold what the points to do add to the cache,
+    else :class:`~optim.outputs.OutputDirError`. The evaluator says what a point adds through an optional
+    ``cache_needs(case, kind, layout, *, cache_root, seed) -> {folder: bytes}`` attribute (the default
+    evaluator's: its Green's functions and objective, each folder once however many points share it); an
+    evaluator without one is not checked, and a point whose needs cannot be computed is left to fail on its own.
+    With ``cache_limit_GB`` the study keeps at most the limit plus the largest folder. Each point checks again
+    for itself (workers on one cache root see only their own point: this check is the study's)."""
+    from optim.outputs import OutputDirError, free_bytes
+
+    needs_fn = getattr(resolve_ref(study.hooks.evaluator), "cache_needs", None)
+    if needs_fn is None or not todo:
+        return
+    need = {}
+    for p in todo:
+        _, _, case, seed, layout, _ = _item(study, p)
+        try:
+            need.update(needs_fn(case, study.kind, layout, cache_root=cache_root, seed=seed))
+        except Exception:  # noqa: BLE001  the point's own evaluation reports it
+            continue
+    total = sum(need.values())
+    if limit is not None and need:
+        total = min(total, limit + max(need.values()))
+    free = free_bytes(cache_root)
+    if total > free:
+        raise OutputDirError(f"the study's {len(todo)} points to do add about {total / 1e9:.1f} GB to the cache "
+                             f"{cache_root} ({len(need)} folders), and its disk has {free / 1e9:.1f} GB free: free "
+                             "some space, set [study] cache_limit_GB, or choose another cache folder (--cache)")
+    if total:
+        prog(f"cache: the points to do add about {total / 1e9:.1f} GB to {cache_root} ({free / 1e9:.1f} GB free)")
 
 
 def _item(study: Study, p) -> tuple:

@@ -184,6 +184,31 @@ def test_the_cache_limit_evicts_least_recently_used_entries(tmp_path, counter):
     assert n > 2 and store.trim(1.0) == n and store.size() == 0
 
 
+def test_a_study_that_would_not_fit_on_the_disk_says_so_before_its_first_point(tmp_path, counter, monkeypatch):
+    """The evaluator's ``cache_needs`` summed over the points to do, each cache folder once (the default
+    evaluator's: tests/optim/test_workflow_saves.py): more than the disk's free space stops the study before any
+    point is evaluated, naming the sizes; folders that points share are counted once; within the free space the
+    study runs."""
+    import shutil
+    from collections import namedtuple
+
+    from optim.outputs import OutputDirError
+    from tests.optim import study_fakes
+
+    usage = namedtuple("usage", "total used free")
+    monkeypatch.setattr(shutil, "disk_usage", lambda p: usage(10**13, 10**13 - 10**12, 10**12))
+    s = study_file(tmp_path, AXES_2x2)
+    own = lambda case, kind, layout, *, cache_root, seed: {f"greens-{seed}": 4e11}  # noqa: E731
+    monkeypatch.setattr(study_fakes.evaluate_point, "cache_needs", own, raising=False)
+    with pytest.raises(OutputDirError, match=r"4 points to do add about 1600\.0 GB .*\(4 folders\).* 1000\.0 GB "
+                                             r"free"):
+        run_quietly(s, tmp_path / "out")
+    assert not counts(counter)["eval"] and not list((tmp_path / "out" / "points").glob("*.json"))
+    shared = lambda case, kind, layout, *, cache_root, seed: {"greens": 4e11}  # noqa: E731
+    monkeypatch.setattr(study_fakes.evaluate_point, "cache_needs", shared)
+    assert run_quietly(s, tmp_path / "out").extra["counts"] == {"ok": 4, "failed": 0, "missing": 0}
+
+
 def test_two_concurrent_studies_on_one_cache(tmp_path, counter):
     """Two study processes fill one cache at once: both succeed with equal tables and every entry verifies."""
     s = study_file(tmp_path, '"soil.young_modulus_Pa" = [1.0e8, 2.0e8, 3.0e8]\n"run.speed_m_per_s" = [15.0, 25.0]')

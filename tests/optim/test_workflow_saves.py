@@ -64,3 +64,26 @@ def test_a_disk_too_small_for_the_cache_is_reported_before_any_work(tmp_path, mo
     written = sum(f.stat().st_size for f in folder.glob("*.npy"))
     # the .npy headers and the poles add kilobytes
     assert seen["bytes"] <= written <= seen["bytes"] + 2**20
+
+
+def test_a_study_point_says_what_it_adds_to_the_cache(tmp_path):
+    """The default evaluator's ``cache_needs`` (the study's disk check before its first point,
+    optim.studies.run): a design point on an empty cache adds its Green's functions (lattice_nbytes, within
+    1 MB of the folder then written) and its objective ((CACHE_PER_LATTICE_BYTE − 1) × that), named by their
+    folders; a point of a fixed layout needs the Green's functions of its own floor position (another folder);
+    once the objective is cached, nothing."""
+    import optim.workflow as wf
+    from optim.cases.toml_io import load_case
+
+    case = load_case("H25", quick=True)
+    root = tmp_path / "cache"
+    need = wf.evaluate_point.cache_needs(case, "design", None, cache_root=root)
+    lat, obj = root / "lattice" / wf.lattice_key(case), root / "objective" / wf.objective_key(case)
+    assert set(need) == {str(lat), str(obj)}
+    assert need[str(obj)] == pytest.approx((wf.CACHE_PER_LATTICE_BYTE - 1) * need[str(lat)])
+    layout = {"y_d": case.design.positions[0], "l_d": 2.0, "f_d": 31.0, "c_d": 2e4, "m_d": 800.0, "count": 15}
+    assert not set(wf.evaluate_point.cache_needs(case, "layout", layout, cache_root=root)) & set(need)
+    wf.objective_for(case, cache_root=root)
+    written = sum(f.stat().st_size for f in lat.glob("*.npy"))
+    assert need[str(lat)] <= written <= need[str(lat)] + 2**20
+    assert wf.evaluate_point.cache_needs(case, "design", None, cache_root=root) == {}
