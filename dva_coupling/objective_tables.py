@@ -385,8 +385,9 @@ def cross_bins(weight, floor_resp, strip, tol: float = CROSS_BIN_TOL) -> np.ndar
 
     Kept at frequency m: the extent of the bins p where, for some strip component r, the bound
     b_r(m, p) = max_e w(e, m, p) · max_y |z⁰(e, y, m, p)| · |s⁰_r(e, m, p)| of the sum's terms reaches ``tol``
-    times its largest value over p (``tol`` = 0 keeps the whole soil window); n_w is the widest extent, each
-    frequency's window centred on its extent and moved inside the soil window.
+    times its largest value over p (``tol`` = 0 keeps the whole soil window; a frequency where every bound is
+    zero keeps one bin, of zero terms); n_w is the widest extent, each frequency's window centred on its extent and
+    moved inside the soil window.
 
     Parameters
     ----------
@@ -395,7 +396,7 @@ def cross_bins(weight, floor_resp, strip, tol: float = CROSS_BIN_TOL) -> np.ndar
     floor_resp : ndarray(complex), shape (n_exc, n_y, M, 2J + 1)
         The floor points' response per bin [m s].
     strip : ndarray(complex), shape (n_exc, n_θ, 6, M, 2J_s + 1)
-        The strip's per bin, the soil window p = −J_s..J_s [m s, Pa s].
+        The strip field per bin, the soil window p = −J_s..J_s [m s, Pa s].
     tol : float
         In [0, 1).
     """
@@ -415,7 +416,8 @@ def cross_bins(weight, floor_resp, strip, tol: float = CROSS_BIN_TOL) -> np.ndar
         for t in range(n_t):
             for r in range(n_c):
                 b = np.max(zw * np.abs(np.asarray(strip[:, t, r])), axis=0)                   # (M, n_ps)
-                keep |= b >= tol * np.max(b, axis=1, keepdims=True)
+                top = np.max(b, axis=1, keepdims=True)
+                keep |= (b >= tol * top) & (top > 0)        # a component that is zero at m adds no bins
     has = keep.any(axis=1)
     lo = np.where(has, np.argmax(keep, axis=1), 0)
     hi = np.where(has, n_ps - 1 - np.argmax(keep[:, ::-1], axis=1), 0)

@@ -421,14 +421,14 @@ def _cache_needs(case, kind, layout, *, cache_root, seed=None) -> dict:
     case = _point_case(case, kind, layout, seed)
     root, key = Path(cache_root), lattice_key(case)
     lpath, opath = root / "lattice" / key, root / "objective" / objective_key(case)
-    if opath.is_dir():
+    if opath.is_dir() and lpath.is_dir():  # (an objective whose lattice a cache limit evicted is built again)
         return {}
     if key not in _LATTICE_BYTES:
         _LATTICE_BYTES[key] = floor_host_lattice_nbytes(case.model, case.grid, floor_options(case))
     n = _LATTICE_BYTES[key]
-    need = {str(opath): (CACHE_PER_LATTICE_BYTE - 1.0) * n}
-    if not lpath.is_dir():
-        need[str(lpath)] = float(n)
+    need = {} if lpath.is_dir() else {str(lpath): float(n)}
+    if not opath.is_dir():
+        need[str(opath)] = (CACHE_PER_LATTICE_BYTE - 1.0) * n
     return need
 
 

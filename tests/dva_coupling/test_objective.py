@@ -201,7 +201,7 @@ def test_cross_bins_hold_every_bin_above_the_tolerance():
     """cross_bins on a synthetic sum whose terms are a Gaussian in the bin at each frequency (centre and width
     varying with the frequency): the kept bins are consecutive, as many at every frequency, inside the soil
     window, and hold every bin whose term reaches tol times the frequency's largest; tol = 0 keeps the whole
-    window; a tolerance outside [0, 1) is refused."""
+    window; a component that is zero adds no bins; a tolerance outside [0, 1) is refused."""
     from dva_coupling.objective_tables import cross_bins
 
     M, J, Js = 6, 40, 25
@@ -212,6 +212,7 @@ def test_cross_bins_hold_every_bin_above_the_tolerance():
     floor = np.ones((2, 3, M, 2 * J + 1), complex)
     strip = np.ones((2, 2, 6, M, 2 * Js + 1), complex)
     strip[:, 1, 4] *= 1e-30                                                          # another unit: judged alone
+    strip[:, :, 5] = 0.0                                                             # zero: adds no bins
     tol = 1e-6
     bins = cross_bins(weight, floor, strip, tol)
     assert bins.shape[0] == M and np.all(np.diff(bins, axis=1) == 1)
@@ -224,5 +225,7 @@ def test_cross_bins_hold_every_bin_above_the_tolerance():
     assert bins.shape[1] == widest
     assert np.array_equal(cross_bins(weight, floor, strip, 0.0), np.broadcast_to(np.arange(J - Js, J + Js + 1),
                                                                                    (M, 2 * Js + 1)))
+    weight[:, 2] = 0.0                                    # a frequency without terms keeps no more than the others
+    assert cross_bins(weight, floor, strip, tol).shape[1] <= bins.shape[1]
     with pytest.raises(ValueError, match=r"tol must be in \[0.0, 1.0\)"):
         cross_bins(weight, floor, strip, 1.0)
