@@ -1,13 +1,15 @@
 """Benchmark of a whole seed case through the main job (``tunnelvib run CASE``): time and peak memory per stage.
 
 Run: ``OPENBLAS_NUM_THREADS=1 python benchmarks/bench_case.py [--cases H25 ...] [--quick] [--excitation E]
-[--workers W] [--warm] [--strong-realisations N] [--out DIR]``.
+[--workers W] [--warm] [--new-design] [--strong-realisations N] [--out DIR]``.
 
 Each case runs :func:`optim.cli.run.design_job` into a fresh folder ``--out``/CASE (its cache removed first,
 so the Green's functions, forces, GA 50 × 150 and the final pass-by are all computed), one case per child
 process so that the peak memory is that case's alone. ``--warm`` runs the same command a second time into the
 same folder (the rerun of a finished or killed job: the cached objective is memory-mapped, the GA checkpoint and
-the final pass-by are loaded).
+the final pass-by are loaded). ``--new-design`` then runs it once more in the same folder with the next GA seed:
+a new design on the cached Green's functions and objective (the GA runs again; the final pass-by and the
+strong-coupling check come from the cache when the optimum is the same, else they are computed).
 
 The child samples its resident memory (``/proc/self/status``: VmRSS, anonymous memory and the pages of the
 memory-mapped cache it touched, and RssAnon, the anonymous part alone) every 20 ms and timestamps the job's
@@ -105,14 +107,18 @@ def stage_table(lines, samples, total) -> list[dict]:
 
 
 def run_one(name: str, *, quick: bool, excitation: str, workers: int, out: Path, warm: bool,
-            strong: int | None = None) -> dict:
-    """The main job of one case in this process; returns the stage table, peak memory [GB] and the result."""
+            strong: int | None = None, new_design: bool = False) -> dict:
+    """The main job of one case in this process; returns the stage table, peak memory [GB] and the result.
+    ``new_design`` (with ``warm``): the next GA seed, in the same folder."""
     import resource
+    from dataclasses import replace
 
     from optim.cases import Case
     from optim.cli.run import DesignConfig, design_job
 
     case = Case.preset(name, quick=quick).with_(excitation=excitation)
+    if new_design:
+        case = case.with_(ga=replace(case.ga, seed=case.ga.seed + 1))
     folder = out / name
     if not warm:
         if folder.exists():
@@ -128,7 +134,8 @@ def run_one(name: str, *, quick: bool, excitation: str, workers: int, out: Path,
 
     th = threading.Thread(target=sample, daemon=True)
     th.start()
-    with open(folder / ("progress_warm.log" if warm else "progress.log"), "w") as fh:
+    log_name = "progress_new_design.log" if new_design else "progress_warm.log" if warm else "progress.log"
+    with open(folder / log_name, "w") as fh:
         log = _TimedLog(fh, t0)
         extra = {} if strong is None else {"strong_realisations": strong}
         res = design_job(DesignConfig(case, workers=workers, **extra), folder, log=log)
@@ -137,7 +144,8 @@ def run_one(name: str, *, quick: bool, excitation: str, workers: int, out: Path,
     th.join()
     bg = [line.split("] ", 1)[-1] for _, line in log.lines if "in the background" in line]
     s = res.extra["summary"]
-    return {"case": name, "quick": quick, "warm": warm, "excitation": excitation, "workers": workers,
+    return {"case": name, "quick": quick, "warm": warm, "new_design": new_design, "excitation": excitation,
+            "workers": workers, "ga_seed": case.ga.seed,
             "total_s": total, "stages": stage_table(log.lines, samples, total), "background": bg,
             "peak_rss_GB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6,
             "IL_dB": s["insertion_loss_dB"], "design": s["design"], "evaluations": s["ga"]["evaluations"],
@@ -146,7 +154,8 @@ def run_one(name: str, *, quick: bool, excitation: str, workers: int, out: Path,
 
 def _print(r: dict) -> None:
     sec, gb = (WARM_BUDGET_S, None) if r["warm"] else BUDGET[r["case"]]
-    what = "warm rerun" if r["warm"] else "cold cache"
+    what = (f"new design on a warm cache, GA seed {r['ga_seed']}" if r.get("new_design") else
+            "warm rerun" if r["warm"] else "cold cache")
     print(f"{r['case']} ({what}{', quick preset' if r['quick'] else ''}): total {r['total_s']:.1f} s, peak resident "
           f"memory {r['peak_rss_GB']:.2f} GB (ru_maxrss); budget {sec:.0f} s"
           + (f" and {gb:.0f} GB" if gb else "") + f"; load {r['load_1min']:.1f}")
@@ -168,26 +177,30 @@ def main(argv=None) -> int:
     ap.add_argument("--excitation", default="expected", choices=["expected", "realisation"])
     ap.add_argument("--workers", type=int, default=0, help="GA process pool (0: serial, as the default job)")
     ap.add_argument("--warm", action="store_true", help="then rerun each case in its folder (warm cache)")
+    ap.add_argument("--new-design", action="store_true",
+                    help="then run each case in its folder with the next GA seed (a new design, warm cache)")
     ap.add_argument("--strong-realisations", type=int, default=None,
                     help="profile realisations of the job's strong-coupling check (default: the job's; 0: none)")
     ap.add_argument("--out", type=Path, default=Path("/tmp/tunnelvib_bench_case"))
     ap.add_argument("--child", help=argparse.SUPPRESS)
     ap.add_argument("--child-warm", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--child-new-design", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
         emit(run_one(args.child, quick=args.quick, excitation=args.excitation, workers=args.workers, out=args.out,
-                     warm=args.child_warm, strong=args.strong_realisations))
+                     warm=args.child_warm, strong=args.strong_realisations, new_design=args.child_new_design))
         return 0
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", PYTHONPATH=str(ROOT))
     print(f"bench_case: {'quick' if args.quick else 'full'} preset, excitation {args.excitation}, "
           f"workers {args.workers}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}")
     rows, wanted = [], 0
     for name in args.cases:
-        for warm in (False, True) if args.warm else (False,):
+        runs = [(False, False)] + ([(True, False)] if args.warm else []) + ([(True, True)] if args.new_design else [])
+        for warm, new in runs:
             wanted += 1
             cmd = [sys.executable, __file__, "--child", name, "--excitation", args.excitation, "--workers",
                    str(args.workers), "--out", str(args.out)] + (["--quick"] if args.quick else []) \
-                + (["--child-warm"] if warm else []) \
+                + (["--child-warm"] if warm else []) + (["--child-new-design"] if new else []) \
                 + ([] if args.strong_realisations is None else ["--strong-realisations", str(args.strong_realisations)])
             r = run_child(name, cmd, env)
             if r is None:
