@@ -490,7 +490,9 @@ def _check_disk(study: Study, todo: list, cache_root: Path, limit: float | None,
     needs_fn = getattr(resolve_ref(study.hooks.evaluator), "cache_needs", None)
     if needs_fn is None or not todo:
         return
-    need = {}
+    need, t0 = {}, time.perf_counter()
+    prog(f"cache: adding up what the {len(todo)} points to do write to {cache_root} (about a second per new set of "
+         "Green's functions) ...")
     for p in todo:
         _, _, case, seed, layout, _ = _item(study, p)
         try:
@@ -505,8 +507,8 @@ def _check_disk(study: Study, todo: list, cache_root: Path, limit: float | None,
         raise OutputDirError(f"the study's {len(todo)} points to do add about {total / 1e9:.1f} GB to the cache "
                              f"{cache_root} ({len(need)} folders), and its disk has {free / 1e9:.1f} GB free: free "
                              "some space, set [study] cache_limit_GB, or choose another cache folder (--cache)")
-    if total:
-        prog(f"cache: the points to do add about {total / 1e9:.1f} GB to {cache_root} ({free / 1e9:.1f} GB free)")
+    prog(f"cache: the points to do add about {total / 1e9:.1f} GB ({free / 1e9:.1f} GB free; "
+         f"{time.perf_counter() - t0:.1f} s)")
 
 
 def _item(study: Study, p) -> tuple:
