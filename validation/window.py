@@ -3,13 +3,20 @@
 The moving-frame solution is periodic in x̃ with period L = NΔt·v. The absorber kernels are window-free (one
 row, near-real poles subtracted: pip_tunnel.moving_frame.lattice), the train side is the periodic pass-by of the grid. With
 the deterministic (expected) excitation, E, E′ and IL must change by less than 0.1 dB when N is doubled at
-fixed Δt (issue 10, item 8). Run ``python validation/window.py [--case H25] [--quick] [--n N] [--rail-poles]``.
+fixed Δt (issue 10, item 8). Run ``python validation/window.py [--case H25] [--quick] [--n N] [--rail-poles]
+[--bands]``.
 
 ``--rail-poles`` gives the forces of one train (issue 17, item 3; :func:`use_rail_poles`). Measured on the
 quick H25 grid, N = 512/1024/2048: with the grid's periodic forces E = 1.871/1.942/2.024 J (a drift of
 +0.16/+0.18 dB per doubling that does not decay: the images of the rails' guided wave, decay length 2.7 km);
 with the forces of one train E = 2.839/2.374/2.270 J (−0.78/−0.19 dB: converging, Aitken limit 2.24 J), the
 remaining error being the response sums over k of the periodic grid. IL changes ≤ 0.07 dB in both.
+
+``--bands`` also prints the energy without absorbers in 2-Hz bands (from the ESD of ``evaluate``) at both N.
+Measured on the quick H25 grid, N = 1024 → 2048 (L = 320 → 640 m; E +0.18 dB): the bands that hold most of E
+(30-34 Hz) move by +0.19 and +0.27 dB, the bands of 22-28 Hz by +0.55 to +0.79 dB (from N = 512: up to +2.9 dB).
+A band's energy converges more slowly with the window than E (docs/theory.md, convergence with the moving-frame
+window).
 """
 from __future__ import annotations
 
@@ -23,6 +30,9 @@ from dva_coupling import Absorber, AbsorberRow, EnergyObjective
 from dva_coupling.objective import QUICK
 from pip_tunnel.moving_frame import MovingFrameGrid
 from pip_tunnel.presets import seed_case, seed_case_speed
+
+#: width of the bands of ``--bands`` [Hz]
+BAND_HZ = 2.0
 
 
 def use_rail_poles() -> None:
@@ -54,8 +64,10 @@ def use_rail_poles() -> None:
     floor._forces = forces
 
 
-def energies(case: str, n: int, dt: float, f_max: float, floor_points, n_strip: int, row) -> dict:
-    """E, E′ [J] and IL [dB] with the expected excitation on the grid (n, dt)."""
+def energies(case: str, n: int, dt: float, f_max: float, floor_points, n_strip: int, row,
+             bands: bool = False) -> dict:
+    """E, E′ [J] and IL [dB] with the expected excitation on the grid (n, dt); ``bands``: also the energy without
+    absorbers per 2-Hz band [J] (``"bands"``, from 0 Hz)."""
     v = seed_case_speed(case)
     from dva_coupling import FloorHostOptions, Strip
 
@@ -65,7 +77,13 @@ def energies(case: str, n: int, dt: float, f_max: float, floor_points, n_strip: 
         obj = EnergyObjective(seed_case(case), v, grid=MovingFrameGrid(n, dt, v), excitation="expected",
                               options=options)
     e0, e1 = obj.energy(), obj.energy(row)
-    return {"n": n, "L_m": n * dt * v, "E": e0, "E_with": e1, "IL": 10 * math.log10(e0 / e1)}
+    out = {"n": n, "L_m": n * dt * v, "E": e0, "E_with": e1, "IL": 10 * math.log10(e0 / e1)}
+    if bands:
+        import numpy as np
+
+        f, esd = obj.frequency, obj.evaluate(row).esd                      # [Hz], [J/Hz]
+        out["bands"] = np.bincount((f // BAND_HZ).astype(int), weights=esd * (f[1] - f[0]))
+    return out
 
 
 def main(argv=None) -> int:
@@ -75,6 +93,7 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=int, default=None, help="first N (default 2048, quick 512)")
     ap.add_argument("--rail-poles", action="store_true",
                     help="forces of one train (rail poles treated exactly; a measurement, see use_rail_poles)")
+    ap.add_argument("--bands", action="store_true", help="also the energy without absorbers in 2-Hz bands")
     args = ap.parse_args(argv)
     if args.rail_poles:
         use_rail_poles()
@@ -89,7 +108,7 @@ def main(argv=None) -> int:
     rows = []
     for n in (n0, 2 * n0):
         t = time.perf_counter()
-        r = energies(args.case, n, dt, f_max, fp, ns, row)
+        r = energies(args.case, n, dt, f_max, fp, ns, row, bands=args.bands)
         rows.append(r)
         print(f"N = {n:5d} (window L = {r['L_m']:.0f} m): E = {r['E']:.6g} J, E' = {r['E_with']:.6g} J, "
               f"IL = {r['IL']:.3f} dB  ({time.perf_counter() - t:.0f} s)", flush=True)
@@ -98,6 +117,13 @@ def main(argv=None) -> int:
     d_e1 = 10 * math.log10(b["E_with"] / a["E_with"])
     print(f"doubling N: ΔE = {d_e:+.3f} dB, ΔE' = {d_e1:+.3f} dB, ΔIL = {b['IL'] - a['IL']:+.3f} dB "
           f"(requirement: each below 0.1 dB in magnitude)")
+    if args.bands:
+        print(f"energy without absorbers per {BAND_HZ:g}-Hz band (bands with ≥ 1 % of E): N = {a['n']}, {b['n']} [J], "
+              "change [dB]")
+        for j, (x, y) in enumerate(zip(a["bands"], b["bands"])):
+            if y >= 0.01 * b["E"]:
+                print(f"  {j * BAND_HZ:4.0f}-{(j + 1) * BAND_HZ:<4.0f} Hz  {x:.4e}  {y:.4e}  "
+                      f"{10 * math.log10(y / x):+.2f}")
     return 0 if max(abs(d_e), abs(d_e1), abs(b["IL"] - a["IL"])) < 0.1 else 1
 
 
