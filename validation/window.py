@@ -13,10 +13,11 @@ with the forces of one train E = 2.839/2.374/2.270 J (−0.78/−0.19 dB: conver
 remaining error being the response sums over k of the periodic grid. IL changes ≤ 0.07 dB in both.
 
 ``--bands`` also prints the energy without absorbers in 2-Hz bands (from the ESD of ``evaluate``) at both N.
-Measured on the quick H25 grid, N = 1024 → 2048 (L = 320 → 640 m; E +0.18 dB): the bands that hold most of E
-(30-34 Hz) move by +0.19 and +0.27 dB, the bands of 22-28 Hz by +0.55 to +0.79 dB (from N = 512: up to +2.9 dB).
-A band's energy converges more slowly with the window than E (docs/theory.md, convergence with the moving-frame
-window).
+Measured on the full H25 grid, N = 2048 → 4096 (L = 213 → 427 m; 3.5 minutes, 10 GB): E +0.308 dB, E′ +0.365 dB,
+IL −0.057 dB; the bands that hold most of E (30-36 Hz) +0.10 to +0.58 dB, others up to +2.1 dB (14-16, 42-44 Hz).
+On the quick grid, N = 1024 → 2048 (L = 320 → 640 m; E +0.18 dB): 30-34 Hz +0.19 and +0.27 dB, 22-28 Hz +0.55 to
++0.79 dB. A band's energy converges more slowly with the window than E (docs/theory.md, convergence with the
+moving-frame window).
 """
 from __future__ import annotations
 
