@@ -374,12 +374,12 @@ class EnergyObjective(GeometryTables):
         wz = self._weighted_z(g["iy"], g["xd"], self._cross_bins)            # (n_exc, M, n_w, n_a)
         # Σ w s⁰ conj(z_b) over the bins of the cross sums (the geometry tables' X), from the strip field with
         # frequency first, 32 frequencies per product: no complex128 copy of the whole strip field
-        n_exc, M, n_ps, n_r = self._strip_T.shape                          # (n_exc, M, n_w, 6 n_θ)
+        n_exc, M, _, n_r = self._strip_T.shape                             # (n_exc, M, n_w, 6 n_θ)
         n_a = wz.shape[-1]
         G = np.zeros((M, n_r, n_a), complex)
         for e in range(n_exc):
             for m0 in range(0, M, 32):
-                st = np.swapaxes(self._strip_T[e, m0:m0 + 32], 1, 2).astype(complex)   # (m, 6 n_θ, n_ps)
+                st = np.swapaxes(self._strip_T[e, m0:m0 + 32], 1, 2).astype(complex)   # (m, 6 n_θ, n_w)
                 G[m0:m0 + 32] += st @ wz[e, m0:m0 + 32]
         Y, Q = self._force_moments(g, ksolve, ks, G)
         return Y.reshape(M, -1, 6, n_a), Q                                   # Y (M, n_θ, 6, n_a)

@@ -281,15 +281,11 @@ class GeometryTables:
         each frequency's bins (M, n_p) (:func:`cross_bins`)."""
         c = self.case
         zs = self.speed if self.reading == "no_1_over_v" else 1.0
-        if isinstance(sl, slice):
-            kk, w = c.k[sl], c.weight[:, :, sl]
-            wz = np.stack([np.conj(np.asarray(c.floor_resp[:, i, :, sl]) * np.exp(-1j * kk * x))
-                           for i, x in zip(iy, xd)], -1)
-        else:
-            kk, w = c.k[sl], take_bins(c.weight, sl)
-            wz = np.stack([np.conj(take_bins(c.floor_resp[:, i], sl) * np.exp(-1j * kk * x)) for i, x in zip(iy, xd)],
-                          -1)
-        wz *= zs * w[..., None]
+        if isinstance(sl, slice):  # the same bins at every frequency
+            sl = np.broadcast_to(np.arange(c.k.size)[sl], (c.omega.size, len(range(c.k.size)[sl])))
+        kk = c.k[sl]                                                                 # (M, n_p)
+        wz = np.stack([np.conj(take_bins(c.floor_resp[:, i], sl) * np.exp(-1j * kk * x)) for i, x in zip(iy, xd)], -1)
+        wz *= zs * take_bins(c.weight, sl)[..., None]
         return wz
 
     @staticmethod

@@ -19,7 +19,7 @@ import math
 import threading
 import time
 import warnings
-from dataclasses import asdict, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -400,7 +400,7 @@ def _point_case(case, kind, layout, seed):
     """The case a study point evaluates: ``seed`` as its profile and GA seeds; for a fixed layout, the layout's
     floor position as the only candidate (its Green's functions are those of its own row only)."""
     if seed is not None:
-        case = case.with_(profile_seed=int(seed), ga=case.ga.__class__(**{**asdict(case.ga), "seed": int(seed)}))
+        case = case.with_(profile_seed=int(seed), ga=replace(case.ga, seed=int(seed)))
     if kind == "layout":
         case = case.with_(design=replace(case.design, positions=(float(layout["y_d"]),)))
     return case
