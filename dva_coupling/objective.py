@@ -42,6 +42,7 @@ from dva_coupling.absorber import AbsorberRow, as_layout, dynamic_stiffness, lay
 from dva_coupling.coupling import couple
 from dva_coupling.energy import EnergyResult, Strip, band_energies, insertion_loss
 from dva_coupling.hosts.floor import FloorHostOptions, precompute_floor_host
+from dva_coupling.hosts.pole_terms import POLE_TERM_ARRAYS, TrainPoleTerms
 from dva_coupling.objective_tables import GeometryTables, map_frequency_blocks
 from dva_coupling.row_modes import (COND_MAX, ModalTables, modal_tables_expected, modal_tables_realisation,
                                     row_modes)
@@ -135,7 +136,8 @@ class EnergyObjective(GeometryTables):
             J, Js = (c.floor_resp.shape[-1] - 1) // 2, (s.shape[-1] - 1) // 2
             ws = c.weight[:, :, J - Js: J + Js + 1]          # (n_exc, M, n_ps)
             e = np.einsum("mt,etcmp,etcmp->emp", self._c, s[:, :, :3], np.conj(s[:, :, 3:]))
-            self._c0 = np.real(np.sum(ws * e, axis=(0, 2)))
+            # the bin sums less the periodic images of the guided wave (one train: dva_coupling.hosts.pole_terms)
+            self._c0 = np.real(np.sum(ws * e, axis=(0, 2))) - np.sum(self._strip_images(), axis=1)
             # the strip field on the bins of the cross sums, for the geometry products
             self._cross_tables()
         self._pool = None
@@ -354,6 +356,7 @@ class EnergyObjective(GeometryTables):
             return fac * np.abs(w[:, None] * u0) ** 2, fac * np.abs(w[:, None] * u1) ** 2
         sl = self._soil_bins()
         ms0 = np.einsum("emp,etmp->mt", c.weight[:, :, sl], np.abs(c.strip_resp[:, :, 0].astype(complex)) ** 2)
+        ms0 = ms0 - self._strip_images(component=0)
         Y, Q = self._expected_sums(g, ksolve, ks)
         A0 = g["A"][:, :, 0]                                                  # (M, n_θ, n_a) u_r per unit force
         # E|u⁰ + A f|² = E|u⁰|² + 2 Re Σ_a conj(A_a) E[u⁰ conj(f_a)] + Aᵀ E[f fᴴ] conj(A)
@@ -381,6 +384,15 @@ class EnergyObjective(GeometryTables):
             for m0 in range(0, M, 32):
                 st = np.swapaxes(self._strip_T[e, m0:m0 + 32], 1, 2).astype(complex)   # (m, 6 n_θ, n_w)
                 G[m0:m0 + 32] += st @ wz[e, m0:m0 + 32]
+        pt = self._train_images()
+        if pt is not None:   # the periodic images of the guided wave, removed (dva_coupling.hosts.pole_terms)
+            zs = self.speed if self.reading == "no_1_over_v" else 1.0
+            every = slice(None)
+            for a, (i, x) in enumerate(zip(g["iy"], g["xd"])):
+                fy = slice(int(i), int(i) + 1)
+                img = pt.images(every, pt.strip_res, pt.strip_val, pt.floor_res[..., fy], pt.floor_val[..., fy],
+                                d=np.array([-float(x)]))                                  # (M, 1, 6 n_θ, 1)
+                G[:, :, a] -= zs * img[:, 0, :, 0]
         Y, Q = self._force_moments(g, ksolve, ks, G)
         return Y.reshape(M, -1, 6, n_a), Q                                   # Y (M, n_θ, 6, n_a)
 
@@ -395,6 +407,7 @@ class EnergyObjective(GeometryTables):
             s = c.strip_resp[:, t].astype(complex)                        # (n_exc, 6, M, n_ps)
             e0[:, t] = np.einsum("emp,m,ecmp,ecmp->m", w, self._c[:, t], s[:, :3], np.conj(s[:, 3:])).real
         del s
+        e0 -= self._strip_images()
         Y, Q = self._expected_sums(g, ksolve, ks)
         A = g["A"]                                                        # (M, n_θ, 6, n_a)
         cross = (np.einsum("mtca,mtca->mt", np.conj(A[:, :, 3:]), Y[:, :, :3])
@@ -446,7 +459,7 @@ _SAVED = ("omega", "k", "floor_resp", "strip_resp", "rail_resp", "weight", "forc
 
 
 #: what an objective folder holds and the layout of its content (change it when that changes)
-OBJECTIVE_KIND = "EnergyObjective v2"
+OBJECTIVE_KIND = "EnergyObjective v3"
 
 
 #: the kernel arrays an objective folder holds, or takes from the lattice folder it was written against
@@ -481,6 +494,10 @@ def save_objective(obj: EnergyObjective, path, *, overwrite: bool = True, lattic
         ref = _lattice_reference(c.lattice, Path(lattice_folder), Path(path))
     if obj.excitation == "realisation":
         arrays["s0"] = obj._s0
+    if c.pole_terms is not None:
+        arrays.update({f"pt_{n}": v for n, v in c.pole_terms.arrays().items()})
+    if c.axle_h is not None:
+        arrays["axle_h"] = c.axle_h
     poles = list(getattr(c.lattice, "poles", None) or [])
     arrays["poles"] = np.concatenate(poles) if poles else np.zeros(0, complex)   # per column (ground kernels)
     header = {
@@ -563,7 +580,10 @@ def load_objective(path, *, mmap: bool = True) -> EnergyObjective:
     poles = [np.asarray(a["poles"][b0:b1]) for b0, b1 in zip(bounds[:-1], bounds[1:])] if "poles" in a else []
     lat = SimpleNamespace(spec=spec, kernel_ff=a["kernel_ff"], kernel_strip=a["kernel_strip"],
                           kernel_rails=a["kernel_rails"], poles=poles)
-    case = FloorHostCase(lat, grid, strip, h["excitation"], *(a[name] for name in _SAVED), dict(h["meta"]))
+    terms = (TrainPoleTerms(**{n: np.asarray(a[f"pt_{n}"]) for n in POLE_TERM_ARRAYS})
+             if f"pt_{POLE_TERM_ARRAYS[0]}" in a else None)
+    case = FloorHostCase(lat, grid, strip, h["excitation"], *(a[name] for name in _SAVED), dict(h["meta"]),
+                         pole_terms=terms, axle_h=a.get("axle_h"))
     obj = EnergyObjective.__new__(EnergyObjective)
     obj.model, obj.speed, obj.excitation, obj.seed = None, h["speed"], h["excitation"], h["seed"]
     obj.reading = h.get("reading", "corrected")

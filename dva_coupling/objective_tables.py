@@ -130,7 +130,9 @@ class GeometryTables:
         summation order, float64 accumulation) ran 4.5 × slower than the batched product, and a GA over the seed
         lattice (15 spacings of 1-8 m, 15 absorbers centred on x = 0) meets each (floor point, x) in 1.9
         geometries on average. (The left factor is rounded to single precision as it is formed, without a
-        double-precision temporary: the same values, 1.5 × faster.)"""
+        double-precision temporary: the same values, 1.5 × faster.) Less the periodic images of the guided wave
+        (:meth:`~dva_coupling.hosts.pole_terms.TrainPoleTerms.images`, exponentials in x, elementwise: bits
+        independent of the block too)."""
         c = self.case
         bins = self._cross_bins[ms]                                                              # (m, n_w)
         # e^{ik x} on each frequency's bins k_{p0} + jΔk: e^{ik_{p0} x} e^{ijΔk x}
@@ -141,7 +143,35 @@ class GeometryTables:
         lhs = np.empty(cw.shape[:2] + (len(xs), cw.shape[2]), np.complex64)                      # (n_exc, m, n_x, n_w)
         np.multiply(cw[:, :, None, :], np.swapaxes(ph, 0, 1)[None], out=lhs, casting="same_kind")
         # Σ_p wz conj(s) = conj(Σ_p conj(wz) s); one product per (e, m): its bits do not depend on the block
-        return np.conj(np.sum(lhs @ self._strip_T[:, ms], axis=0))
+        out = np.conj(np.sum(lhs @ self._strip_T[:, ms], axis=0))
+        pt = self._train_images()
+        if pt is not None:   # the periodic images of the guided wave, removed (dva_coupling.hosts.pole_terms)
+            fy = slice(iy, iy + 1)
+            img = pt.images(ms, pt.floor_res[:, ms, :, fy], pt.floor_val[:, ms, :, fy], pt.strip_res[:, ms],
+                            pt.strip_val[:, ms], d=np.asarray(xs, float))                    # (m, n_x, 1, 6 n_θ)
+            out -= img[:, :, 0].astype(out.dtype)
+        return out
+
+    def _train_images(self):
+        """The case's :class:`~dva_coupling.hosts.pole_terms.TrainPoleTerms` whose images the expected sums lose,
+        or None (a realisation, a periodic pass-by, or receivers they do not cover)."""
+        return self.case.pole_terms
+
+    def _strip_images(self, component=None) -> np.ndarray:
+        """The periodic images in the expected strip sums without absorbers, per (m, θ) (M, n_θ): of the energy
+        Re[c Σ_c u_c conj(t_c)] [J], or with ``component`` of |s_component|² [SI²]; zeros without pole terms."""
+        pt = self._train_images()
+        if pt is None:
+            return np.zeros(self._c.shape)
+        n_t = self._c.shape[1]
+        rs = pt.strip_res.reshape(pt.strip_res.shape[:3] + (n_t, 6))
+        vs = pt.strip_val.reshape(rs.shape)
+        every = slice(None)
+        if component is not None:
+            return np.real(pt.images_diag(every, rs[..., component], vs[..., component], rs[..., component],
+                                          vs[..., component]))
+        img = pt.images_diag(every, rs[..., :3], vs[..., :3], rs[..., 3:], vs[..., 3:])      # (M, n_θ, 3)
+        return np.real(self._c * np.sum(img, axis=-1))
 
     def _cross_tables(self, tol: float | None = None) -> None:
         """The expected cross sums' tables: ``_cross_bins``, each frequency's kept bins (:func:`cross_bins` with
@@ -176,6 +206,11 @@ class GeometryTables:
             vals = (q @ ph.view(float)).view(complex)                                             # (M, n_d)
         else:
             vals = q @ ph
+        pt = self._train_images()
+        if pt is not None:   # the periodic images of the guided wave, removed (dva_coupling.hosts.pole_terms)
+            fa, fb = slice(ia, ia + 1), slice(ib, ib + 1)
+            vals = vals - pt.images(slice(None), pt.floor_res[..., fa], pt.floor_val[..., fa], pt.floor_res[..., fb],
+                                    pt.floor_val[..., fb], d=ds)[:, :, 0, 0]
         return vals[:, inv.reshape(d.shape)]
 
     def _zz_weights(self, ia, ib):

@@ -158,7 +158,8 @@ class _Operator:
         n, M, J = self.n, self.M, self.J
         p = np.arange(-J, J + 1)
         # contact system per ω̃: F = (I + Z_v (H_r + k_H⁻¹ I))⁻¹ Z_v (E_r − δZ)
-        hr = axle_receptance(lat, track, g, x)[0]          # the one the weak forces were computed with
+        # the one the weak forces were computed with (one train's: the rails' poles integrated exactly)
+        hr = axle_receptance(lat, track, g, x, model=c.model if c.meta.get("one_train") else None)[0]
         zv = np.zeros((n, 2 * na, 2 * na), complex)
         zv[:, :na, :na] = zv[:, na:, na:] = train.wheel_impedance(g.omega)
         kh = {car.contact_stiffness for car in train.cars}.pop()

@@ -123,6 +123,13 @@ class SurfaceObjective(EnergyObjective):
         return self
 
     # ---- the geometry tables (the strip's, with the ground's kernels and weights) --------------------------
+    def _train_images(self):
+        """None: the ground receivers' sums stay those of the grid, and so C_zz, to be consistent with them. Their
+        images would need the residues of the ground model's rail-source responses at the column's poles (the
+        strip's: :mod:`dva_coupling.hosts.pole_terms`), not computed yet; the surface's energies therefore keep
+        the window dependence of a grid sum (docs/theory.md, convergence with the moving-frame window)."""
+        return None
+
     def _kernels(self, iy, xd) -> np.ndarray:
         """A (M, n_rec, n_a): u_z at the receivers per unit absorber force (source at x_d, receiver at 0: the
         offset −x_d, even in x for u_z)."""

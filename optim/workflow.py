@@ -18,14 +18,12 @@ from __future__ import annotations
 import math
 import threading
 import time
-import warnings
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from pip_tunnel.store import fingerprint
-from train.forces import WindowWarning
 
 from optim.outputs import OutputDirError, Progress, free_bytes
 
@@ -344,12 +342,14 @@ def final_passby(objective, layout, *, store=None, key=None, progress=None):
 
 def window_figures(objective) -> dict | None:
     """The moving-frame window of ``objective``'s case: ``{"length_m": L [m], "rail_receptance_at_half_window":
-    |H_r(L/2)|/|H_r(0)| [-]}`` (the periodic images in the forces, :func:`train.forces.axle_rail_receptance`), or
-    None for an objective saved without them."""
+    |H_r(L/2)|/|H_r(0)| [-], "one_train": bool}`` (:func:`train.forces.axle_rail_receptance`: for one train, the
+    default, what is left on the grid once the rails' near-real poles are integrated exactly; for the periodic
+    pass-by, its images), or None for an objective saved without them."""
     meta = objective.case.meta
     if "rail_wrap" not in meta:
         return None
-    return {"length_m": 2.0 * float(meta["half_window_m"]), "rail_receptance_at_half_window": float(meta["rail_wrap"])}
+    return {"length_m": 2.0 * float(meta["half_window_m"]), "rail_receptance_at_half_window": float(meta["rail_wrap"]),
+            "one_train": bool(meta.get("one_train", False))}
 
 
 def evaluate_point(case, kind, layout, out_dir, *, cache_root=None, seed=None, log=None) -> dict:
@@ -363,9 +363,7 @@ def evaluate_point(case, kind, layout, out_dir, *, cache_root=None, seed=None, l
     t0 = time.perf_counter()
     case = _point_case(case, kind, layout, seed)
     progress = None if log is None else Progress(log)
-    with warnings.catch_warnings():  # the window's figure is a result of the point (below), not a warning
-        warnings.simplefilter("ignore", WindowWarning)
-        obj, path = objective_for(case, cache_root=cache_root, progress=progress)
+    obj, path = objective_for(case, cache_root=cache_root, progress=progress)   # window-free: nothing to warn
     e0 = obj.energy()
     if kind == "layout":
         lay = (AbsorberRow(Absorber(layout["m_d"], layout["f_d"], layout["c_d"]), layout["y_d"], layout["l_d"],
@@ -527,7 +525,13 @@ def realisation_objective(case, objective, seed: int, *, cache_root=None, progre
     lat = None if lpath is None else _cached(lpath, load_lattice, progress, "Green's functions")
     if lat is None and progress:
         progress("the Green's functions are not in the cache; computing them again")
+    from dva_coupling.hosts.floor import adopt_axle_receptance
     from dva_coupling.objective_tables import release_pages
+    from train import Train
+
+    if lat is not None:   # the rails' receptance the objective's forces used: not computed again, the same bits
+        train = case.train or Train.preset("seed003")
+        adopt_axle_receptance(lat, case.model.track, case.grid, train.axle_positions, objective.case)
 
     out = EnergyObjective(case.model, case.speed, grid=case.grid, seed=seed, excitation="realisation",
                           options=floor_options(case), lattice=lat, progress=progress if lat is None else None)

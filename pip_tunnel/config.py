@@ -19,7 +19,7 @@ njit = functools.partial(numba.njit, **NJIT)
 #: Version of the numerical methods. Bump it whenever a change alters computed numbers (a truncation rule,
 #: a tolerance default, a quadrature): every on-disk cache keys on it (with the package version and the
 #: values below), so results computed by older numerics are never reused.
-NUMERICS_VERSION = 1
+NUMERICS_VERSION = 2
 
 # ---- ring-mode series ------------------------------------------------------------------------------
 #: relative tolerance used to choose the ring-mode count of a PiP series when n_modes=None

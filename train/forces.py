@@ -167,9 +167,10 @@ def warn_window(wrap: float, length: float, wrap_tol: float = WRAP_TOL) -> None:
             f"rail receptance at half the moving-frame window (x = {0.5 * length:.4g} m) is {wrap:.2e} of its "
             f"peak (tolerance {wrap_tol:g}): the response has not decayed within L = 2*pi/dk = {length:.4g} m "
             "and its periodic images contaminate H_r. A longer window (MovingFrameGrid.n) helps where the "
-            "response decays within reach; the guided waves of an undamped tunnel decay over kilometres, and then "
-            "energies move by a few tenths of a dB per doubling of n while insertion losses stay within 0.1 dB "
-            "(docs/theory.md, convergence with the moving-frame window)",
+            "response decays within reach; the guided waves of an undamped tunnel decay over kilometres: then "
+            "integrate the rails' poles exactly (axle_rail_receptance(poles=...) with "
+            "pip_tunnel.moving_frame.moving_poles.moving_rail_poles; docs/theory.md, convergence with the "
+            "moving-frame window)",
             WindowWarning, stacklevel=3,
         )
 

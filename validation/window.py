@@ -1,23 +1,27 @@
 """Window independence of the energy objective: E, E′ and IL when the moving-frame window is doubled.
 
-The moving-frame solution is periodic in x̃ with period L = NΔt·v. The absorber kernels are window-free (one
-row, near-real poles subtracted: pip_tunnel.moving_frame.lattice), the train side is the periodic pass-by of the grid. With
-the deterministic (expected) excitation, E, E′ and IL must change by less than 0.1 dB when N is doubled at
-fixed Δt (issue 10, item 8). Run ``python validation/window.py [--case H25] [--quick] [--n N] [--rail-poles]
+The moving-frame solution is periodic in x̃ with period L = NΔt·v: the grid's plain sums give the pass-by of a train
+repeated every L. The seed's undamped concrete carries a tunnel/floor wave that decays over kilometres, so these
+images are as large as the train's own field. By default (``FloorHostOptions.window_free``) the package removes
+them: the absorber kernels subtract their near-real poles (pip_tunnel.moving_frame.lattice), the wheel/rail forces
+integrate the rails' poles exactly (one train), and the expected sums lose the images of the responses' poles in
+closed form (dva_coupling.hosts.pole_terms). E, E′ and IL must then change by less than 0.1 dB when N is doubled
+at fixed Δt (issue 17, item 3). Run ``python validation/window.py [--case H25] [--quick] [--n N] [--periodic]
 [--bands]``.
 
-``--rail-poles`` gives the forces of one train (issue 17, item 3; :func:`use_rail_poles`). Measured on the
-quick H25 grid, N = 512/1024/2048: with the grid's periodic forces E = 1.871/1.942/2.024 J (a drift of
-+0.16/+0.18 dB per doubling that does not decay: the images of the rails' guided wave, decay length 2.7 km);
-with the forces of one train E = 2.839/2.374/2.270 J (−0.78/−0.19 dB: converging, Aitken limit 2.24 J), the
-remaining error being the response sums over k of the periodic grid. IL changes ≤ 0.07 dB in both.
+``--periodic`` gives the grid's periodic pass-by instead (``window_free=False``), for comparison.
+
+Measured on the quick H25 grid, N = 512/1024/2048 (L = 160/320/640 m), the seed row (15 × 800 kg, y = −2.95 m,
+l = 4.5 m): window-free E = 2.3397/2.3321/2.3159 J (−0.014, −0.030 dB per doubling), E′ = 1.6926/1.6915/1.6795 J
+(−0.003, −0.031 dB), IL = 1.406/1.395/1.396 dB. Periodic: E = 1.871/1.942/2.024 J (+0.16, +0.18 dB per doubling,
+not decaying); with one train's forces but the grid's response sums E = 2.839/2.374/2.270 J (−0.78, −0.19 dB).
+Full grids, N = 2048 → 4096 (L = 213 → 427 m): H25 E = 3.17128 → 3.17166 J (+0.001 dB), E′ = 2.42923 → 2.42964 J
+(+0.001 dB), IL = 1.158 → 1.157 dB, 2-Hz bands with ≥ 1 % of E within ±0.11 dB (11 minutes beside other jobs,
+10.5 GB); S25 E = 1.34226 → 1.34154 J (−0.002 dB), E′ = 1.17829 → 1.17786 J, IL = 0.566 → 0.565 dB (19 minutes,
+15.3 GB). The periodic pass-by of the full H25 grid moved E by +0.31 dB, E′ by +0.37 dB and single bands by up to
++2.1 dB.
 
 ``--bands`` also prints the energy without absorbers in 2-Hz bands (from the ESD of ``evaluate``) at both N.
-Measured on the full H25 grid, N = 2048 → 4096 (L = 213 → 427 m; 3.5 minutes, 10 GB): E +0.308 dB, E′ +0.365 dB,
-IL −0.057 dB; the bands that hold most of E (30-36 Hz) +0.10 to +0.58 dB, others up to +2.1 dB (14-16, 42-44 Hz).
-On the quick grid, N = 1024 → 2048 (L = 320 → 640 m; E +0.18 dB): 30-34 Hz +0.19 and +0.27 dB, 22-28 Hz +0.55 to
-+0.79 dB. A band's energy converges more slowly with the window than E (docs/theory.md, convergence with the
-moving-frame window).
 """
 from __future__ import annotations
 
@@ -36,43 +40,15 @@ from pip_tunnel.presets import seed_case, seed_case_speed
 BAND_HZ = 2.0
 
 
-def use_rail_poles() -> None:
-    """Make the precomputation's wheel/rail forces those of ONE train: the near-real poles of the rails' H̃ per ω̃
-    column subtracted and integrated exactly (:func:`pip_tunnel.moving_frame.moving_poles.moving_rail_poles`,
-    ``train.forces.axle_rail_receptance(poles=...)``). A measurement (issue 17, item 3), not the default: the
-    response sums over k stay those of the periodic grid, so forces and responses then belong to different
-    problems (the report of that issue gives the numbers)."""
-    import numpy as np
-
-    import dva_coupling.hosts.floor as floor
-    from pip_tunnel.moving_frame.moving_poles import moving_rail_poles
-    from train.forces import axle_rail_receptance
-
-    plain = floor._forces
-
-    def forces(model, grid, train, lattice, excitation, track_class, seed, wmax):
-        h = lattice.rails_h_tilde(model.track.rail, model.track.fastener)
-        band = np.flatnonzero(np.abs(grid.omega) <= wmax)
-        k_limit = (min(lattice.spec.n_struct_rows, grid.n // 2) - 0.5) * grid.dk
-        rp = moving_rail_poles(model, grid, h, band, k_limit=k_limit)
-        poles = [rp.of_column(q) for q in range(grid.n)]
-        floor.axle_rail_receptance = lambda hh, k, x, **kw: axle_rail_receptance(hh, k, x, poles=poles, **kw)
-        try:
-            return plain(model, grid, train, lattice, excitation, track_class, seed, wmax)
-        finally:
-            floor.axle_rail_receptance = axle_rail_receptance
-
-    floor._forces = forces
-
-
 def energies(case: str, n: int, dt: float, f_max: float, floor_points, n_strip: int, row,
-             bands: bool = False) -> dict:
+             bands: bool = False, window_free: bool = True) -> dict:
     """E, E′ [J] and IL [dB] with the expected excitation on the grid (n, dt); ``bands``: also the energy without
-    absorbers per 2-Hz band [J] (``"bands"``, from 0 Hz)."""
+    absorbers per 2-Hz band [J] (``"bands"``, from 0 Hz); ``window_free`` False: the periodic pass-by."""
     v = seed_case_speed(case)
     from dva_coupling import FloorHostOptions, Strip
 
-    options = FloorHostOptions(strip=Strip.upper_half(12.0, n_strip), floor_points=floor_points, f_max=f_max)
+    options = FloorHostOptions(strip=Strip.upper_half(12.0, n_strip), floor_points=floor_points, f_max=f_max,
+                               window_free=window_free)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         obj = EnergyObjective(seed_case(case), v, grid=MovingFrameGrid(n, dt, v), excitation="expected",
@@ -92,12 +68,10 @@ def main(argv=None) -> int:
     ap.add_argument("--case", default="H25", choices=("H20", "H25", "S20", "S25"))
     ap.add_argument("--quick", action="store_true", help="the quick grid (Δt = 1/80 s, 35 Hz, N = 512 → 1024)")
     ap.add_argument("--n", type=int, default=None, help="first N (default 2048, quick 512)")
-    ap.add_argument("--rail-poles", action="store_true",
-                    help="forces of one train (rail poles treated exactly; a measurement, see use_rail_poles)")
+    ap.add_argument("--periodic", action="store_true",
+                    help="the grid's periodic pass-by (window_free=False), for comparison")
     ap.add_argument("--bands", action="store_true", help="also the energy without absorbers in 2-Hz bands")
     args = ap.parse_args(argv)
-    if args.rail_poles:
-        use_rail_poles()
     if args.quick:
         dt, f_max, fp, ns, n0 = QUICK["dt"], QUICK["f_max"], QUICK["floor_points"], QUICK["n_strip"], 512
     else:
@@ -109,7 +83,7 @@ def main(argv=None) -> int:
     rows = []
     for n in (n0, 2 * n0):
         t = time.perf_counter()
-        r = energies(args.case, n, dt, f_max, fp, ns, row, bands=args.bands)
+        r = energies(args.case, n, dt, f_max, fp, ns, row, bands=args.bands, window_free=not args.periodic)
         rows.append(r)
         print(f"N = {n:5d} (window L = {r['L_m']:.0f} m): E = {r['E']:.6g} J, E' = {r['E_with']:.6g} J, "
               f"IL = {r['IL']:.3f} dB  ({time.perf_counter() - t:.0f} s)", flush=True)

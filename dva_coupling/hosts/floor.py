@@ -24,6 +24,7 @@ import weakref
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from pip_tunnel import checks as chk
 from pip_tunnel.moving_frame.greens import structural_k_window
@@ -32,15 +33,18 @@ from pip_tunnel.moving_frame.lattice import SOIL_PARITY, LatticeGreens, LatticeS
 from pip_tunnel.moving_frame import MovingFrameGrid
 from pip_tunnel.presets import SEED_FLOOR_POINTS
 from pip_tunnel.track import kelvin_receptance
+from pip_tunnel.moving_frame.moving_poles import moving_rail_poles
 from train import Train
 from train.forces import axle_rail_receptance, warn_window, wheel_rail_forces
 from train.response import force_wavenumber_spectrum
 from train.unevenness import moving_frame_psd, profile_spectrum, rail_profiles
 
 from dva_coupling.energy import Strip, strip_weights
+from dva_coupling.hosts.pole_terms import TrainPoleTerms, train_pole_terms
 
 __all__ = ["FloorHostCase", "FloorHostOptions", "precompute_floor_host", "floor_host_lattice",
-           "floor_host_lattice_nbytes", "rail_tail_at_x0", "axle_receptance", "FRA_MAX_WAVELENGTH"]
+           "floor_host_lattice_nbytes", "rail_tail_at_x0", "axle_receptance", "adopt_axle_receptance",
+           "FRA_MAX_WAVELENGTH"]
 
 #: upper wavelength limit of the FRA fit, 1000 ft [m] (docs/theory.md §6)
 FRA_MAX_WAVELENGTH = 304.8
@@ -78,6 +82,14 @@ class FloorHostOptions:
         FRA track class of the unevenness, 1 … 6 (seed: 3).
     train : train.Train or None
         The vehicle; None is ``Train.preset("seed003")``.
+    window_free : bool
+        True (default): the pass-by of ONE train on an infinite track. The rails' near-real poles are integrated
+        exactly in the wheel/rail forces (:func:`pip_tunnel.moving_frame.moving_poles.moving_rail_poles`), and
+        with the expected excitation the periodic images of the responses' near-real poles are removed from
+        every expected sum (:mod:`dva_coupling.hosts.pole_terms`): energies then change by < 0.1 dB when the
+        window is doubled. False: the periodic pass-by of the grid (the train repeated every window length L),
+        for comparison (its energies drift by tenths of a dB per doubling; docs/theory.md, convergence with the
+        moving-frame window).
     """
 
     strip: Strip = field(default_factory=Strip.upper_half)
@@ -90,6 +102,7 @@ class FloorHostOptions:
     max_offset: float = 56.0
     track_class: int = 3
     train: Train | None = None
+    window_free: bool = True
 
     def __post_init__(self):
         if not isinstance(self.strip, Strip):
@@ -100,6 +113,8 @@ class FloorHostOptions:
                              f"{self.floor_points!r}")
         if self.train is not None and not isinstance(self.train, Train):
             raise ValueError(f"FloorHostOptions.train must be a train.Train or None, got {type(self.train).__name__}")
+        if not isinstance(self.window_free, (bool, np.bool_)):
+            raise ValueError(f"FloorHostOptions.window_free must be True or False, got {self.window_free!r}")
         chk.set_fields(
             self,
             floor_points=tuple(float(y) for y in self.floor_points),
@@ -142,6 +157,11 @@ class FloorHostCase:
     meta : dict
     model, train : the case's model and train (None when loaded from disk)
     unevenness : ndarray(complex), shape (n_exc, 2, N) or None  profile spectra under the leading axle [m s]
+    pole_terms : TrainPoleTerms or None
+        The images of the expected sums (:mod:`dva_coupling.hosts.pole_terms`); None for a realisation or a
+        periodic pass-by (``FloorHostOptions.window_free`` False).
+    axle_h : ndarray(complex), shape (N, 2 n_axles, 2 n_axles) or None
+        The rails' receptance between the axles the forces were computed with [m/N] (:func:`axle_receptance`).
     """
 
     lattice: LatticeGreens
@@ -160,6 +180,8 @@ class FloorHostCase:
     model: object = None
     train: object = None
     unevenness: np.ndarray | None = None
+    pole_terms: TrainPoleTerms | None = None
+    axle_h: np.ndarray | None = None
 
     @property
     def floor_points(self) -> np.ndarray:
@@ -179,15 +201,17 @@ class FloorHostCase:
 _AXLE_RECEPTANCES: dict = {}
 
 
-def axle_receptance(lattice, track, grid: MovingFrameGrid, axle_positions):
+def axle_receptance(lattice, track, grid: MovingFrameGrid, axle_positions, *, model=None):
     """The moving-frame rail receptances between the axles (:func:`train.forces.axle_rail_receptance` of
     ``lattice.rails_h_tilde``), shape (N, 2 n_axles, 2 n_axles) [m/N] read-only, and its window figures
-    (``{"wrap", "half_window_m"}``), computed once per lattice object, track, grid and axle positions: the
-    forces of every excitation and profile seed on one lattice, and the strong-coupling solves, share them
-    (0.9 s of H̃ and the axle sums each on a seed grid). No warning here: the caller decides
-    (:func:`train.forces.warn_window`)."""
+    (``{"wrap", "half_window_m"}``), computed once per lattice object, track, grid, axle positions and ``model``:
+    the forces of every excitation and profile seed on one lattice, and the strong-coupling solves, share them
+    (0.9 s of H̃ and the axle sums each on a seed grid). ``model`` (the lattice's): those of ONE train, the
+    rails' near-real poles integrated exactly (:func:`pip_tunnel.moving_frame.moving_poles.moving_rail_poles`,
+    about 9 s on the seed grid); None: the plain grid sums (the periodic pass-by). No warning here: the caller
+    decides (:func:`train.forces.warn_window`)."""
     x = np.asarray(axle_positions, float)
-    key = (track.rail, track.fastener, (grid.n, grid.dt, grid.speed), tuple(x.tolist()))
+    key = (track.rail, track.fastener, (grid.n, grid.dt, grid.speed), tuple(x.tolist()), model is not None)
     lid = id(lattice)
     entry = _AXLE_RECEPTANCES.get(lid)
     if entry is None:
@@ -195,20 +219,61 @@ def axle_receptance(lattice, track, grid: MovingFrameGrid, axle_positions):
         weakref.finalize(lattice, _AXLE_RECEPTANCES.pop, lid, None)   # an id is reused only after its object died
     if key not in entry:
         info = {}
-        hr = axle_rail_receptance(lattice.rails_h_tilde(track.rail, track.fastener), grid.k, x, wrap_tol=math.inf,
-                                  info=info)
+        h = lattice.rails_h_tilde(track.rail, track.fastener)
+        poles = None
+        if model is not None:
+            band = np.flatnonzero(np.abs(grid.omega) <= lattice.spec.omega_tilde_max)
+            k_limit = (min(lattice.spec.n_struct_rows, grid.n // 2) - 0.5) * grid.dk
+            rp = moving_rail_poles(model, grid, h, band, k_limit=k_limit)
+            poles = [rp.of_column(q) for q in range(grid.n)]
+        # one BLAS thread: the bits of the axle sums' products depend on the thread count (measured, 2e-16), and a
+        # rerun that computes them at another stage of the job (e.g. for the strong-coupling check after a kill)
+        # must give the forces of the uninterrupted run bit for bit
+        with threadpool_limits(1):
+            hr = axle_rail_receptance(h, grid.k, x, wrap_tol=math.inf, info=info, poles=poles)
+        del h
         hr.flags.writeable = False
         entry[key] = (hr, info)
     return entry[key]
 
 
-def _forces(model, grid, train, lattice, excitation, track_class, seed, wmax):
+def adopt_axle_receptance(lattice, track, grid: MovingFrameGrid, axle_positions, case: FloorHostCase) -> bool:
+    """Make ``case.axle_h`` (with the case's window figures) what :func:`axle_receptance` returns for ``lattice``
+    with the same track, grid and axles: for the same Green's functions loaded again (the strong-coupling check of
+    a memory-mapped objective builds its realisations on the lattice from the job's cache). Their forces then
+    have the bits of the case's own, and the rails' poles (about 10 s on the seed grid) are not located again.
+    Returns False (nothing done) for a case without ``axle_h`` or on another grid."""
+    x = np.asarray(axle_positions, float)
+    hr = case.axle_h
+    if hr is None or (case.grid.n, case.grid.dt, case.grid.speed) != (grid.n, grid.dt, grid.speed) \
+            or hr.shape != (grid.n, 2 * x.size, 2 * x.size):
+        return False
+    key = (track.rail, track.fastener, (grid.n, grid.dt, grid.speed), tuple(x.tolist()),
+           bool(case.meta.get("one_train", False)))
+    lid = id(lattice)
+    entry = _AXLE_RECEPTANCES.get(lid)
+    if entry is None:
+        entry = _AXLE_RECEPTANCES[lid] = {}
+        weakref.finalize(lattice, _AXLE_RECEPTANCES.pop, lid, None)
+    h = np.array(hr)
+    h.flags.writeable = False
+    entry[key] = (h, {"wrap": float(case.meta["rail_wrap"]), "half_window_m": float(case.meta["half_window_m"])})
+    return True
+
+
+def _forces(model, grid, train, lattice, excitation, track_class, seed, wmax, one_train):
     """Wheel/rail forces (n_exc, 2, n_axles, N) [N s], the profile spectra used, and the rail receptance's window
-    figures (``{"wrap", "half_window_m"}``, :func:`train.forces.axle_rail_receptance`)."""
+    figures (``{"wrap", "half_window_m"}``, :func:`train.forces.axle_rail_receptance`); ``one_train``: those of
+    one train (:func:`axle_receptance` with the model)."""
     x = np.asarray(train.axle_positions, float)
     grid.check_train_fits(x)
-    hr, window = axle_receptance(lattice, model.track, grid, x)
-    warn_window(window["wrap"], 2.0 * window["half_window_m"])
+    hr, window = axle_receptance(lattice, model.track, grid, x, model=model if one_train else None)
+    if not one_train:
+        # the periodic pass-by's images are what the warning reports; for one train the rails' remainder left on
+        # the grid at L/2 (3-5 % of the peak near the guided wave's cut-on, ω̃ ≈ 12.5 Hz on H25, and falling
+        # only slowly with N: 0.052, 0.042, 0.031 for N = 512, 1024, 2048 on the quick grid) moves the energies
+        # by ≤ 0.03 dB per doubling (validation/window.py): reported in ``meta["rail_wrap"]``, not warned about
+        warn_window(window["wrap"], 2.0 * window["half_window_m"])
     kh = {car.contact_stiffness for car in train.cars}.pop()
     z_v = train.wheel_impedance(grid.omega)
     v = grid.speed
@@ -222,7 +287,7 @@ def _forces(model, grid, train, lattice, excitation, track_class, seed, wmax):
     out = [wheel_rail_forces(hr, u, grid.omega, x, v, contact_stiffness=kh, vehicle_impedance=z_v,
                              critical_speed=model.track.critical_speed, soil_s_speed=model.soil.s_speed,
                              omega_max=wmax) for u in unev]
-    return np.stack(out), np.stack(unev), dict(window)
+    return np.stack(out), np.stack(unev), dict(window), hr
 
 
 def precompute_floor_host(model, grid: MovingFrameGrid, options: FloorHostOptions | None = None, *,
@@ -264,20 +329,25 @@ def precompute_floor_host(model, grid: MovingFrameGrid, options: FloorHostOption
         lat = lattice
     else:
         lat = _lattice(model, spec, opt, progress)
-    forces, unev, window = _forces(model, grid, train, lat, excitation, track_class, seed, wmax)
+    forces, unev, window, hr = _forces(model, grid, train, lat, excitation, track_class, seed, wmax, opt.window_free)
     if progress:
-        progress(f"wheel/rail forces ({excitation}): {time.perf_counter() - t0:.0f} s")
+        progress(f"wheel/rail forces ({excitation}{', one train' if opt.window_free else ''}): "
+                 f"{time.perf_counter() - t0:.0f} s")
     resp = _antidiagonal_responses(lat, grid, train, forces, ys, excitation, track_class, model.track)
+    terms = None
+    if opt.window_free and excitation == "expected":
+        terms = train_pole_terms(model, lat, grid, train, forces, track_class, progress=progress)
     release_heap()  # the forces' and sums' temporaries, freed, back to the system (not kept in the heap)
     M = spec.m_max
     omega = grid.domega * np.arange(1, M + 1)
-    # the rails' receptance at half the window relative to its peak (the periodic images in the forces): reported
-    # by the main job's summary
+    # the rails' receptance at half the window relative to its peak (periodic: the images in the forces; one train:
+    # what its poles leave on the grid): reported by the main job's summary
     meta = dict(lat.meta, seconds_total=time.perf_counter() - t0, omega_tilde_max=wmax, k_struct=kst,
-                rail_wrap=float(window["wrap"]), half_window_m=float(window["half_window_m"]))
+                rail_wrap=float(window["wrap"]), half_window_m=float(window["half_window_m"]),
+                one_train=bool(opt.window_free))
     return FloorHostCase(lat, grid, strip, excitation, omega, resp["k"], resp["floor"], resp["strip"],
                          resp["rails"], resp["weight"], forces, strip_weights(strip, omega, grid.domega), meta,
-                         model, train, unev)
+                         model, train, unev, terms, hr)
 
 
 def floor_host_lattice(model, grid: MovingFrameGrid, options: FloorHostOptions | None = None, *,

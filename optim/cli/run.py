@@ -102,14 +102,9 @@ class DesignConfig:
 
 def design_job(cfg: DesignConfig, out_dir, *, fresh: bool = False, log: TextIO | None = None) -> JobResult:
     """Run the main job of ``cfg`` into ``out_dir`` (module docstring). The moving-frame window's figure is
-    reported in the summary (``moving_frame_window``) instead of as a warning a user cannot act on."""
-    import warnings
-
-    from train.forces import WindowWarning
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", WindowWarning)
-        return _design_job(cfg, out_dir, fresh=fresh, log=log)
+    reported in the summary (``moving_frame_window``); the pass-by is that of one train (window-free:
+    ``FloorHostOptions.window_free``), so nothing warns about the window."""
+    return _design_job(cfg, out_dir, fresh=fresh, log=log)
 
 
 def _design_job(cfg: DesignConfig, out_dir, *, fresh: bool, log: TextIO | None) -> JobResult:
@@ -271,10 +266,16 @@ def _window_line(w) -> list:
     """The summary's line on the window when the rails' response has not decayed within it."""
     if not w or w["rail_receptance_at_half_window"] <= w["tolerance"]:
         return []
+    if w.get("one_train"):
+        return [f"  moving-frame window L = {w['length_m']:.0f} m: the pass-by of one train (the grid's periodic "
+                "images of the tunnel's guided wave removed); what the rails' poles leave on the grid at L/2 is "
+                f"{w['rail_receptance_at_half_window']:.2f} of the receptance's peak, near the wave's cut-on: E, E' "
+                "and the IL change by hundredths of a dB when the grid's N doubles (docs/theory.md, convergence "
+                "with the moving-frame window)"]
     return [f"  moving-frame window L = {w['length_m']:.0f} m: the rails' receptance at L/2 is "
             f"{w['rail_receptance_at_half_window']:.2f} of its peak (guided waves of the tunnel that decay more "
-            "slowly than the window): E and E' move by a few tenths of a dB when the grid's N doubles, the IL "
-            "by less than 0.1 dB (docs/theory.md, convergence with the moving-frame window)"]
+            "slowly than the window, periodic pass-by): E and E' move by a few tenths of a dB when the grid's N "
+            "doubles, the IL by less than 0.1 dB (docs/theory.md, convergence with the moving-frame window)"]
 
 
 def _ga_figure(res, e0, name):

@@ -44,9 +44,12 @@ def _aaa(AAA, z, f, rtol, max_terms):
     """scipy's AAA fit, without its "failed to converge" warning: ``rtol`` is an aim here, not a requirement.
     Only the poles nearest the real axis are used, they are captured in the first few terms, and the kernels
     built on them are checked against independent quadrature (tests/pip_tunnel/test_lattice.py); on a seed case the
-    warning otherwise fires for many of the thousands of local fits and says nothing actionable."""
+    warning otherwise fires for many of the thousands of local fits and says nothing actionable. Nor its note that
+    its clean-up removed "Froissart doublets" (spurious pole-zero pairs of residue < 1e-13, already gone from the
+    fit: the rails' fits of the quick grid at N = 2048 meet a few)."""
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="AAA failed to converge", category=RuntimeWarning)
+        warnings.filterwarnings("ignore", message=r"\d+ Froissart doublets? detected", category=RuntimeWarning)
         return AAA(z, f, rtol=rtol, max_terms=max_terms)
 
 

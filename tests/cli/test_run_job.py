@@ -60,8 +60,9 @@ def test_quick_run_user_facing_output_and_a_rerun_loads_the_final_passby(tmp_pat
         assert "UserWarning" not in err and not re.search(r"\.py:\d+: ", err), err[-3000:]
         assert all(line.startswith("warning: ") for line in err.splitlines() if "warning" in line.lower()
                    and not line.startswith("[tunnelvib"))
-    # the rails' window figure is in the summary, not a warning (nothing a user can set removes it: the seed's
-    # undamped tunnel carries guided waves that decay over kilometres, docs/theory.md)
+    # the rails' window figure is in the summary, not a warning: the pass-by is that of one train, and what the
+    # rails' poles leave on the grid near the guided wave's cut-on moves the energies by hundredths of a dB
+    # (docs/theory.md, convergence with the moving-frame window)
     import json
 
     assert "half the moving-frame window" not in first.stderr
@@ -70,7 +71,7 @@ def test_quick_run_user_facing_output_and_a_rerun_loads_the_final_passby(tmp_pat
 
     c = load_case("H25", quick=True)
     assert w["length_m"] == pytest.approx(c.grid_n * c.grid_dt * c.speed, rel=1e-12)   # L = N Δt v
-    assert w["rail_receptance_at_half_window"] > w["tolerance"]
+    assert w["rail_receptance_at_half_window"] > w["tolerance"] and w["one_train"]
     assert f"moving-frame window L = {w['length_m']:.0f} m" in (out / "summary.txt").read_text()
     ref = _arrays(out / "results.npz")
     second = _run(out)

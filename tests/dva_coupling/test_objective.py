@@ -64,6 +64,12 @@ def test_save_and_load_give_the_same_objective(quick_objective, tmp_path):
     back = load_objective(path)
     assert back.energy() == quick_objective.energy()
     assert back.energy(ROW) == pytest.approx(quick_objective.energy(ROW), rel=1e-12)
+    # the images of the one train's pass-by and the rails' receptance its forces used come along
+    assert back.case.pole_terms is not None and back.case.meta["one_train"]
+    assert np.array_equal(back.case.pole_terms.strip_res, quick_objective.case.pole_terms.strip_res)
+    assert np.array_equal(back.case.axle_h, quick_objective.case.axle_h)
+    # evaluate's bin sums of complex64 tables (storage rounding 6e-8 per value; measured 6e-11 apart)
+    assert back.evaluate(ROW).energy_with == pytest.approx(quick_objective.evaluate(ROW).energy_with, rel=1e-8)
 
 
 def test_layouts_off_the_kernel_grid_are_refused(quick_objective):
@@ -132,8 +138,11 @@ def test_evaluate_agrees_with_energy_for_every_reading(quick_objective, reading)
 
 
 def test_expected_velocity_mean_square_equals_the_per_bin_sum(quick_objective):
-    """velocity_mean_square (per-frequency bin sums) against the plain per-bin computation: the absorber forces
-    f = D z of every moving-frame bin, u = u⁰ + A f at the strip, E|V|² = Σ_bins w |ω u|² (2Δf/T)."""
+    """velocity_mean_square (per-frequency bin sums, the images of the guided wave removed through c0, C_zz and the
+    cross sums) against the plain per-bin computation: the absorber forces f = D z of every moving-frame bin,
+    u = u⁰ + A f at the strip, E|V|² = Σ_bins w |ω u|² (2Δf/T), less the images of u's poles formed directly from
+    u's residues and mirror values, ρ_u = ρ_u⁰ + A D (ρ_z e^{−ipx}) and u(p̄) = u⁰(p̄) + A D (z(p̄) e^{−ip̄x}) (u is
+    linear in the responses), with the closed form of dva_coupling.hosts.pole_terms."""
     obj = quick_objective
     ms0, ms1 = obj.velocity_mean_square(ROW)
     g, _, ks = obj._geometry_and_stiffness(ROW)
@@ -146,12 +155,29 @@ def test_expected_velocity_mean_square_equals_the_per_bin_sum(quick_objective):
     u0 = np.zeros_like(ua)
     u0[..., J - Js: J + Js + 1] = c.strip_resp[:, :, 0]
     fac = 2.0 * (c.grid.domega / (2 * math.pi)) / c.grid.duration * c.omega[:, None] ** 2
-    ref0 = fac * np.einsum("emp,etmp->mt", c.weight, np.abs(u0) ** 2)
-    ref1 = fac * np.einsum("emp,etmp->mt", c.weight, np.abs(u0 + ua) ** 2)
+    pt = c.pole_terms
+    assert pt is not None                                                # the default: one train
+    p, n_t = pt.poles, ms0.shape[1]
+    xd = np.asarray(g["xd"], float)
+    rz = pt.floor_res[..., g["iy"]] * np.exp(-1j * p[None, :, :, None] * xd)            # (e, M, n_p, n_a)
+    vz = pt.floor_val[..., g["iy"]] * np.exp(-1j * np.conj(p)[None, :, :, None] * xd)
+    r0 = pt.strip_res.reshape(pt.strip_res.shape[:3] + (n_t, 6))[..., 0]                # (e, M, n_p, n_θ) u_r
+    v0 = pt.strip_val.reshape(r0.shape[:3] + (n_t, 6))[..., 0]
+    A0 = g["A"][:, :, 0]                                                                  # (M, n_θ, n_a)
+    r1 = r0 + np.einsum("mta,mab,emjb->emjt", A0, D, rz)
+    v1 = v0 + np.einsum("mta,mab,emjb->emjt", A0, D, vz)
+    cp, cpb = pt.c_p[..., None], pt.c_pb[..., None]
+
+    def images(r, v):
+        return np.real(np.sum(cp * r * np.conj(v) + cpb * v * np.conj(r), axis=(0, 2)))  # (M, n_θ)
+
+    ref0 = fac * (np.einsum("emp,etmp->mt", c.weight, np.abs(u0) ** 2) - images(r0, v0))
+    ref1 = fac * (np.einsum("emp,etmp->mt", c.weight, np.abs(u0 + ua) ** 2) - images(r1, v1))
     # 1e-8: the tables sum complex64 products in another order (storage rounding 6e-8 per value)
     assert np.max(np.abs(ms0 - ref0)) <= 1e-8 * np.max(ref0)
     assert np.max(np.abs(ms1 - ref1)) <= 1e-8 * np.max(ref1)
     assert np.max(np.abs(ms1 - ms0)) > 1e-3 * np.max(ref0)   # the row changes the levels
+    assert np.max(np.abs(images(r1, v1))) * np.max(fac) > 1e-2 * np.max(ref1)   # and the images count
 
 
 def test_release_tables_changes_no_value(quick_objective, tmp_path):

@@ -144,26 +144,42 @@ def test_a_loaded_objective_or_another_reading_is_refused():
 def test_axle_receptance_is_computed_once_per_lattice(quick_objective):
     """``dva_coupling.hosts.floor.axle_receptance``: the forces of every profile seed and the strong solves on one
     lattice share one H_r. Checked against a direct :func:`train.forces.axle_rail_receptance` of the lattice's
-    H̃ (seed Eq. 5), bit for bit; the shared array is read-only; other axle positions are another entry; the
-    memo goes with its lattice."""
+    H̃ (seed Eq. 5), bit for bit, with the rails' poles of one train (the default objective's) and without them
+    (the periodic pass-by, another entry); the shared array is read-only; other axle positions are another
+    entry; the memo goes with its lattice, and a lattice loaded again adopts the case's own H_r."""
     import gc
 
+    from threadpoolctl import threadpool_limits
+
     from dva_coupling.hosts import floor
+    from pip_tunnel.moving_frame.moving_poles import moving_rail_poles
     from train.forces import axle_rail_receptance
 
     c = quick_objective.case
-    lat, track, grid = c.lattice, c.model.track, c.grid
+    lat, track, grid, model = c.lattice, c.model.track, c.grid, c.model
     x = np.asarray(c.train.axle_positions, float)
-    hr, info = floor.axle_receptance(lat, track, grid, x)
-    again, _ = floor.axle_receptance(lat, track, grid, x)
+    hr, info = floor.axle_receptance(lat, track, grid, x, model=model)
+    again, _ = floor.axle_receptance(lat, track, grid, x, model=model)
     assert again is hr and not hr.flags.writeable
-    direct = axle_rail_receptance(lat.rails_h_tilde(track.rail, track.fastener), grid.k, x, wrap_tol=np.inf)
+    h = lat.rails_h_tilde(track.rail, track.fastener)
+    band = np.flatnonzero(np.abs(grid.omega) <= lat.spec.omega_tilde_max)
+    rp = moving_rail_poles(model, grid, h, band, k_limit=(min(lat.spec.n_struct_rows, grid.n // 2) - 0.5) * grid.dk)
+    with threadpool_limits(1):          # as axle_receptance: the products' bits depend on the thread count
+        direct = axle_rail_receptance(h, grid.k, x, wrap_tol=np.inf, poles=[rp.of_column(q) for q in range(grid.n)])
+        plain = axle_rail_receptance(h, grid.k, x, wrap_tol=np.inf)
     assert np.array_equal(hr, direct) and info["wrap"] == c.meta["rail_wrap"]
+    periodic, info_p = floor.axle_receptance(lat, track, grid, x)
+    assert np.array_equal(periodic, plain) and info_p["wrap"] > 5 * info["wrap"]
     other, _ = floor.axle_receptance(lat, track, grid, x[:4])
     assert other.shape == (grid.n, 8, 8)
     import dataclasses
 
     copy = dataclasses.replace(lat)
+    # the same Green's functions as another object (loaded again): the case's own H_r is adopted, not recomputed
+    assert c.axle_h is hr and floor.adopt_axle_receptance(copy, track, grid, x, c)
+    adopted, info_a = floor.axle_receptance(copy, track, grid, x, model=model)
+    assert np.array_equal(adopted, hr) and adopted is not hr and info_a["wrap"] == info["wrap"]
+    assert not floor.adopt_axle_receptance(copy, track, grid, x[:4], c)     # other axles: not that receptance
     floor.axle_receptance(copy, track, grid, x)
     key = id(copy)
     assert key in floor._AXLE_RECEPTANCES

@@ -81,7 +81,7 @@ def test_h25_tuning_runs_in_quick_form_and_the_seed_tuning_point_equals_a_direct
     assert direct["insertion_loss_dB"] == pytest.approx(centre[0]["insertion_loss_dB"], rel=1e-9, abs=1e-12)
     # the window is a result of the point (L = N Δt v; the rails' receptance at L/2 over its peak), not a warning
     assert direct["window_length_m"] == pytest.approx(case.grid_n * case.grid_dt * case.speed, rel=1e-12)
-    assert direct["rail_receptance_at_half_window"] > 1e-3   # the seed's undamped tunnel: guided waves outlast L
+    assert direct["rail_receptance_at_half_window"] > 1e-3   # what the rails' poles leave near the cut-on
     assert centre[0]["rail_receptance_at_half_window"] == direct["rail_receptance_at_half_window"]
 
 
