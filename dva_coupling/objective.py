@@ -387,12 +387,11 @@ class EnergyObjective(GeometryTables):
         pt = self._train_images()
         if pt is not None:   # the periodic images of the guided wave, removed (dva_coupling.hosts.pole_terms)
             zs = self.speed if self.reading == "no_1_over_v" else 1.0
-            every = slice(None)
-            for a, (i, x) in enumerate(zip(g["iy"], g["xd"])):
-                fy = slice(int(i), int(i) + 1)
-                img = pt.images(every, pt.strip_res, pt.strip_val, pt.floor_res[..., fy], pt.floor_val[..., fy],
-                                d=np.array([-float(x)]))                                  # (M, 1, 6 n_θ, 1)
-                G[:, :, a] -= zs * img[:, 0, :, 0]
+            iy, xd = np.asarray(g["iy"]), np.asarray(g["xd"], float)
+            p = pt.poles[None, :, :, None]                                         # the absorbers' sections as
+            rz = pt.floor_res[..., iy] * np.exp(-1j * p * xd)                      # phases of their residues and
+            vz = pt.floor_val[..., iy] * np.exp(-1j * np.conj(p) * xd)             # mirror values (n_exc, M, n_p, n_a)
+            G -= zs * pt.images(slice(None), pt.strip_res, pt.strip_val, rz, vz)   # (M, 6 n_θ, n_a)
         Y, Q = self._force_moments(g, ksolve, ks, G)
         return Y.reshape(M, -1, 6, n_a), Q                                   # Y (M, n_θ, 6, n_a)
 

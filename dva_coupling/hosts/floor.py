@@ -211,12 +211,8 @@ def axle_receptance(lattice, track, grid: MovingFrameGrid, axle_positions, *, mo
     about 9 s on the seed grid); None: the plain grid sums (the periodic pass-by). No warning here: the caller
     decides (:func:`train.forces.warn_window`)."""
     x = np.asarray(axle_positions, float)
-    key = (track.rail, track.fastener, (grid.n, grid.dt, grid.speed), tuple(x.tolist()), model is not None)
-    lid = id(lattice)
-    entry = _AXLE_RECEPTANCES.get(lid)
-    if entry is None:
-        entry = _AXLE_RECEPTANCES[lid] = {}
-        weakref.finalize(lattice, _AXLE_RECEPTANCES.pop, lid, None)   # an id is reused only after its object died
+    key = _axle_key(track, grid, x, model is not None)
+    entry = _axle_entry(lattice)
     if key not in entry:
         info = {}
         h = lattice.rails_h_tilde(track.rail, track.fastener)
@@ -248,17 +244,26 @@ def adopt_axle_receptance(lattice, track, grid: MovingFrameGrid, axle_positions,
     if hr is None or (case.grid.n, case.grid.dt, case.grid.speed) != (grid.n, grid.dt, grid.speed) \
             or hr.shape != (grid.n, 2 * x.size, 2 * x.size):
         return False
-    key = (track.rail, track.fastener, (grid.n, grid.dt, grid.speed), tuple(x.tolist()),
-           bool(case.meta.get("one_train", False)))
+    h = np.array(hr)
+    h.flags.writeable = False
+    _axle_entry(lattice)[_axle_key(track, grid, x, bool(case.meta.get("one_train", False)))] = (
+        h, {"wrap": float(case.meta["rail_wrap"]), "half_window_m": float(case.meta["half_window_m"])})
+    return True
+
+
+def _axle_key(track, grid, x, one_train: bool) -> tuple:
+    """What an axle receptance of one lattice depends on: the track, the grid, the axles, one train or periodic."""
+    return (track.rail, track.fastener, (grid.n, grid.dt, grid.speed), tuple(x.tolist()), bool(one_train))
+
+
+def _axle_entry(lattice) -> dict:
+    """The memo of ``lattice``'s axle receptances ({key: (H_r, window figures)}), dropped with the lattice."""
     lid = id(lattice)
     entry = _AXLE_RECEPTANCES.get(lid)
     if entry is None:
         entry = _AXLE_RECEPTANCES[lid] = {}
-        weakref.finalize(lattice, _AXLE_RECEPTANCES.pop, lid, None)
-    h = np.array(hr)
-    h.flags.writeable = False
-    entry[key] = (h, {"wrap": float(case.meta["rail_wrap"]), "half_window_m": float(case.meta["half_window_m"])})
-    return True
+        weakref.finalize(lattice, _AXLE_RECEPTANCES.pop, lid, None)   # an id is reused only after its object died
+    return entry
 
 
 def _forces(model, grid, train, lattice, excitation, track_class, seed, wmax, one_train):

@@ -18,8 +18,9 @@ the contour (:mod:`pip_tunnel.moving_frame.pole_images`) gives the images in clo
 
 Subtracting them makes the sums those of ONE train on an infinite track, window-free, provided the forces are
 those of one train too (the rails' poles integrated exactly, :func:`train.forces.axle_rail_receptance` with
-``poles``). Measured on the quick H25 grid, N = 512/1024/2048: E without absorbers 2.376/2.331/2.315 J (−0.08,
-−0.03 dB per doubling), against 2.839/2.374/2.270 J of the plain sums with the same forces (−0.78, −0.19 dB).
+``poles``). Measured on the quick H25 grid, N = 512/1024/2048: E without absorbers 2.3397/2.3321/2.3159 J (−0.014,
+−0.030 dB per doubling), against 2.839/2.374/2.270 J of the plain sums with the same forces (−0.78, −0.19 dB);
+on the full H25 grid, N = 2048 → 4096, +0.001 dB (validation/window.py).
 """
 from __future__ import annotations
 
@@ -59,10 +60,6 @@ class TrainPoleTerms:
     floor_val: np.ndarray
     strip_res: np.ndarray
     strip_val: np.ndarray
-
-    @property
-    def nbytes(self) -> int:
-        return int(sum(getattr(self, n).nbytes for n in POLE_TERM_ARRAYS))
 
     def arrays(self) -> dict:
         return {n: getattr(self, n) for n in POLE_TERM_ARRAYS}
